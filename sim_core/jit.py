@@ -5,7 +5,16 @@ no module state changed. ``cache=True`` keeps the first-run compile cost to one-
 ``nogil=True`` lets the cockpit server keep serving while a kernel runs.
 """
 
+import llvmlite.binding as llvm
 import numba
+
+# LLVM vectorizes a loop over arrays only if it can check at run time that the arrays it writes
+# do not overlap the ones it reads; it gives up past 8 such checks. The loops over many runs
+# (sim_core.digital.fan) read and write a row of several [quantity, run] arrays per quantity
+# and need a few hundred: one pass of checks per loop, against the loop's thousands of
+# iterations. Set before any kernel compiles (every kernel module imports this one).
+llvm.set_option("", "--runtime-memory-check-threshold=512")
+llvm.set_option("", "--vectorize-memory-check-threshold=512")
 
 # Three of fastmath's licences, measured 7 % faster on the hybrid loop: "contract" (fused
 # multiply-add), "arcp" (x / y may become x * (1 / y)), "nsz" (the sign of a zero is not kept).
