@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import functools
 import math
+import os
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -48,15 +49,22 @@ def _load_vehicle_cached(name: str, path: str, mtime_ns: int) -> Vehicle:
     return load_vehicle(name)
 
 
+@functools.lru_cache(maxsize=64)
+def _vehicle_path(name: str, cwd: str) -> Path:
+    # resolve() walks every folder of the path (realpath): once per name and working folder
+    return _resolve_vehicle_path(name).resolve()
+
+
 def vehicle_for(scenario: Scenario) -> Vehicle:
     choice = scenario.vehicle
     if choice.kind == "file":
-        path = _resolve_vehicle_path(choice.file)
+        path = _vehicle_path(choice.file, os.getcwd())
         try:
             mtime_ns = path.stat().st_mtime_ns
         except OSError:
+            _vehicle_path.cache_clear()
             return load_vehicle(choice.file)  # let the loader report the missing file
-        return _load_vehicle_cached(choice.file, str(path.resolve()), mtime_ns)
+        return _load_vehicle_cached(choice.file, str(path), mtime_ns)
     if choice.kind == "sphere":
         body = sphere_vehicle(choice.mass_slug, choice.area_ft2, choice.cd, choice.inertia_slug_ft2)
         inertias = {k: getattr(choice, k) for k in ("ixx_slug_ft2", "iyy_slug_ft2", "izz_slug_ft2")

@@ -125,7 +125,8 @@ def load_us1962_table(path=ATMOSPHERE_TABLE_PATH) -> AtmosphereTable:
 
     The default asset is read once and cached; other paths (tests, variants) are read each call.
     """
-    if Path(path).resolve() == ATMOSPHERE_TABLE_PATH:
+    # the default argument itself skips resolve(), whose realpath cost more than a 3dof run
+    if path is ATMOSPHERE_TABLE_PATH or Path(path).resolve() == ATMOSPHERE_TABLE_PATH:
         return _default_table()
     return _read_table(Path(path))
 

@@ -192,7 +192,8 @@ def _alpha_curves(s, U, T, curves, fg2_x, fg2_y):
 
 
 @inline_kernel
-def _move_run(src, dst, X, U, P, T, curves, K1, peaks, peak_ticks, down, p0, d0, run):
+def _move_run(src, dst, X, U, P, T, W, curves, K1, peaks, peak_ticks, down, p0, d0, run):
+    """Column src to column dst, in every per-run array the rest of the frame reads."""
     for i in range(X.shape[0]):
         X[i, dst] = X[i, src]
         K1[i, dst] = K1[i, src]
@@ -202,6 +203,8 @@ def _move_run(src, dst, X, U, P, T, curves, K1, peaks, peak_ticks, down, p0, d0,
         P[i, dst] = P[i, src]
     for i in range(T.shape[0]):
         T[i, dst] = T[i, src]
+    for i in range(W.shape[0]):
+        W[i, dst] = W[i, src]  # the alpha program reads the frame's speed
     for c in range(curves.shape[0]):
         for k in range(curves.shape[1]):
             curves[c, k, dst] = curves[c, k, src]
@@ -318,7 +321,7 @@ def fly_fan(X, U, P, p0, d0, frame_ticks, end_tick, stop_altitude_ft, stop_veloc
                 down[r] = dn[s]
                 n -= 1
                 if s != n:
-                    _move_run(n, s, Xs, Us, Ps, T, curves, K1, pk, pk_ticks, dn, p0s, d0s, run)
+                    _move_run(n, s, Xs, Us, Ps, T, W, curves, K1, pk, pk_ticks, dn, p0s, d0s, run)
                     done[s] = done[n]
             s -= 1
         if n == 0:
@@ -377,7 +380,7 @@ class FanEnd:
 
 def great_circle_basis(lat_deg, lon_deg, heading_deg):
     """Unit start point p0 and start direction d (Earth-fixed) of a run's great circle: heading
-    from east toward north, as sim_core.studies.sweep.great_circle_ranges_nm has them."""
+    from east toward north (sim_core.studies.sweep.great_circle_ranges_nm measures along it)."""
     la, lo, hd = math.radians(lat_deg), math.radians(lon_deg), math.radians(heading_deg)
     p0 = np.array([math.cos(la) * math.cos(lo), math.cos(la) * math.sin(lo), math.sin(la)])
     east = np.array([-math.sin(lo), math.cos(lo), 0.0])

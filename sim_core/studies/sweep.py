@@ -70,6 +70,7 @@ class Run:
     run_id: int
     inputs: dict  # column name -> value (the swept keys)
     doc: dict  # the full scenario document of this run
+    scenario: object = None  # doc validated (sim_core.scenario.Scenario): what the workers fly
 
 
 @dataclass
@@ -307,14 +308,14 @@ def spec_from_dict(spec_doc: dict, name="sweep", spec_dir: Path | None = None) -
         apply(doc, inputs)
         doc["title"] = f"{spec_doc.get('title', name)}_{i:05d}"
         try:
-            scenario_from_dict(doc, name=doc["title"])
+            scenario = scenario_from_dict(doc, name=doc["title"])
         except (ScenarioError, ValueError) as exc:
             first = str(exc).splitlines()[0]
             errors.append(f"run {i} ({', '.join(f'{k} = {v:g}' for k, v in inputs.items())}): {first}")
             if len(errors) >= 5:
                 break
             continue
-        runs.append(Run(i, inputs, doc))
+        runs.append(Run(i, inputs, doc, scenario))
     if errors:
         raise SweepError("\n".join(errors))
     fingerprint = hashlib.sha256(json.dumps(
@@ -345,12 +346,10 @@ def great_circle_ranges_nm(lat0_deg, lon0_deg, heading0_deg, lat_deg, lon_deg, r
     north), on a sphere: along and across the start's great circle; crossrange > 0 to the left.
     Given a track (arrays, in time order), downrange is unwrapped along it, so an entry that flies
     more than half-way round the Earth keeps counting up."""
-    la0, lo0, s0 = math.radians(lat0_deg), math.radians(lon0_deg), math.radians(heading0_deg)
+    from sim_core.digital.fan import great_circle_basis
+
     la, lo = np.radians(np.asarray(lat_deg, dtype=float)), np.radians(np.asarray(lon_deg, dtype=float))
-    p0 = np.array([math.cos(la0) * math.cos(lo0), math.cos(la0) * math.sin(lo0), math.sin(la0)])
-    east = np.array([-math.sin(lo0), math.cos(lo0), 0.0])
-    north = np.array([-math.sin(la0) * math.cos(lo0), -math.sin(la0) * math.sin(lo0), math.cos(la0)])
-    d = math.cos(s0) * east + math.sin(s0) * north
+    p0, d = great_circle_basis(lat0_deg, lon0_deg, heading0_deg)
     pole = np.cross(p0, d)
     p = np.stack([np.cos(la) * np.cos(lo), np.cos(la) * np.sin(lo), np.sin(la)], axis=-1)
     cross = np.arcsin(np.clip(p @ pole, -1.0, 1.0))
@@ -363,38 +362,107 @@ def great_circle_ranges_nm(lat0_deg, lon0_deg, heading0_deg, lat_deg, lon_deg, r
     return float(down) * scale, float(cross) * scale
 
 
-def result_row(scenario, result) -> dict:
-    s, rows = result.summary, result.rows
-    last = rows[-1]
-    ic = scenario.initial
-    down, cross = great_circle_ranges_nm(ic.latitude_deg, ic.longitude_deg, ic.heading_deg,
-                                         rows[:, C.CH_LAT_DEG], rows[:, C.CH_LON_DEG], scenario.earth.re_ft)
-    down, cross = float(down[-1]), float(cross[-1])
-    f, pk = s["final"], s["peaks"]
+def great_circle_point_rad(lat0_deg, lon0_deg, heading0_deg, lat_deg, lon_deg):
+    """(downrange, crossrange) angles of one point, as great_circle_ranges_nm measures them, in
+    plain floats: a results row wants one point, and numpy's call overhead on 3-vectors was a
+    quarter of a fan run's cost."""
+    from sim_core.digital.fan import great_circle_basis
+
+    (ax, ay, az), (dx, dy, dz) = (tuple(map(float, v)) for v in great_circle_basis(lat0_deg, lon0_deg, heading0_deg))
+    la, lo = math.radians(lat_deg), math.radians(lon_deg)
+    px, py, pz = math.cos(la) * math.cos(lo), math.cos(la) * math.sin(lo), math.sin(la)
+    nx, ny, nz = ay * dz - az * dy, az * dx - ax * dz, ax * dy - ay * dx  # the circle's pole
+    cross = math.asin(min(1.0, max(-1.0, px * nx + py * ny + pz * nz)))
+    return math.atan2(px * dx + py * dy + pz * dz, px * ax + py * ay + pz * az), cross
+
+
+def _output_row(scenario, final, peaks, end_reason, end_time_s, downrange_nm, crossrange_nm) -> dict:
     return {
-        "end_reason": s["end_reason"], "end_time_s": s["end_time_s"],
-        "end_lat_deg": f["lat_deg"], "end_lon_deg": f["lon_deg"], "end_h_ft": f["h_ft"],
-        "end_v_fps": f["v_fps"], "end_gamma_deg": f["gamma_deg"],
-        "downrange_nm": down, "crossrange_nm": cross,
-        "peak_Ts_R": pk["Ts_R"]["value"], "peak_nz_g": pk["nz_g"]["value"],
-        "peak_qbar_psf": pk["qbar_psf"]["value"], "peak_qdot_btu_ft2s": pk["qdot_btu_ft2s"]["value"],
-        "final_rtg_nm": f["rtg_nm"], "final_crtg_nm": f["crtg_nm"],
-        "final_dr_err_nm": f["dr_err_nm"], "final_cr_err_nm": f["cr_err_nm"],
+        "end_reason": end_reason, "end_time_s": end_time_s,
+        "end_lat_deg": final["lat_deg"], "end_lon_deg": final["lon_deg"], "end_h_ft": final["h_ft"],
+        "end_v_fps": final["v_fps"], "end_gamma_deg": final["gamma_deg"],
+        "downrange_nm": downrange_nm, "crossrange_nm": crossrange_nm,
+        "peak_Ts_R": peaks["Ts_R"]["value"], "peak_nz_g": peaks["nz_g"]["value"],
+        "peak_qbar_psf": peaks["qbar_psf"]["value"], "peak_qdot_btu_ft2s": peaks["qdot_btu_ft2s"]["value"],
+        "final_rtg_nm": final["rtg_nm"], "final_crtg_nm": final["crtg_nm"],
+        "final_dr_err_nm": final["dr_err_nm"], "final_cr_err_nm": final["cr_err_nm"],
     }
 
 
-def fly_run(run_id: int, doc: dict, keep_rows: bool = False):
-    """Worker entry: (run_id, output dict, telemetry rows or None, summary). Imports the package
-    and calls run_batch; pure apart from numba's cache, so any process gives the same row."""
+def result_row(scenario, result) -> dict:
+    """The results row of a batch run (sim_core.batch.run_batch), from its whole track."""
+    s, rows = result.summary, result.rows
+    ic = scenario.initial
+    down, cross = great_circle_ranges_nm(ic.latitude_deg, ic.longitude_deg, ic.heading_deg,
+                                         rows[:, C.CH_LAT_DEG], rows[:, C.CH_LON_DEG], scenario.earth.re_ft)
+    return _output_row(scenario, s["final"], s["peaks"], s["end_reason"], s["end_time_s"],
+                       float(down[-1]), float(cross[-1]))
+
+
+def fan_result_row(scenario, end) -> dict:
+    """The results row of a run flown in a fan (sim_core.digital.fan), the same columns as
+    result_row: the downrange of the end point is unwrapped against the fan's last sample."""
+    from sim_core.dos.modes import END_REASON_NAMES
+
+    row = end.row
+    final = {name: float(row[C.CHANNEL_NAMES.index(name)]) for name in (
+        "h_ft", "lat_deg", "lon_deg", "v_fps", "gamma_deg", "rtg_nm", "crtg_nm", "dr_err_nm", "cr_err_nm")}
+    ic = scenario.initial
+    down_rad, cross_rad = great_circle_point_rad(ic.latitude_deg, ic.longitude_deg, ic.heading_deg,
+                                                 final["lat_deg"], final["lon_deg"])
+    down_rad += 2.0 * math.pi * round((end.downrange_sample_rad - down_rad) / (2.0 * math.pi))
+    nm_per_rad = scenario.earth.re_ft / FT_PER_NM
+    down, cross = down_rad * nm_per_rad, cross_rad * nm_per_rad
+    reason = END_REASON_NAMES.get(end.end_reason, str(end.end_reason))
+    return _output_row(scenario, final, end.peaks, reason, float(row[C.CH_T_S]), down, cross)
+
+
+def _scenario_of(run_id, doc_or_scenario):
+    """A work item's scenario: given validated (a Run's), or validated here from its document."""
+    if isinstance(doc_or_scenario, dict):
+        return scenario_from_dict(doc_or_scenario, name=doc_or_scenario.get("title", f"run{run_id}"))
+    return doc_or_scenario
+
+
+def fly_run(run_id: int, doc, keep_rows: bool = False):
+    """Worker entry: (run_id, output dict, telemetry rows or None, summary) of one run, given
+    its scenario document or its validated Scenario. Calls run_batch; pure apart from numba's
+    cache, so any process gives the same row."""
     from sim_core.batch import run_batch
 
-    scenario = scenario_from_dict(doc, name=doc.get("title", f"run{run_id}"))
+    scenario = _scenario_of(run_id, doc)
     result = run_batch(scenario)
     return run_id, result_row(scenario, result), (result.rows if keep_rows else None), result.summary
 
 
 def _fly_chunk(items, keep_rows):
-    return [fly_run(i, d, keep_rows) for i, d in items]
+    """Worker entry for a chunk of runs. Without telemetry, the 3dof runs without events fly in
+    fans (sim_core.digital.fan: one vectorized flight for all the runs sharing frame, stops and
+    vehicle); the others, and every run when telemetry is kept, fly one by one in run_batch.
+    The results are the same either way to within 1e-9 (tests/studies/test_sweep_fan.py)."""
+    if keep_rows:
+        return [fly_run(i, d, keep_rows) for i, d in items]
+    from sim_core.digital.fan import fan_key, fly_scenarios
+
+    out = {}
+    groups = {}
+    for i, d in items:
+        scenario = _scenario_of(i, d)
+        key = fan_key(scenario)
+        if key is None:
+            out[i] = fly_run(i, scenario)
+        else:
+            groups.setdefault(key, []).append((i, scenario))
+    for group in groups.values():
+        wall0 = time.perf_counter()
+        ends = fly_scenarios([sc for _, sc in group])
+        wall_s = (time.perf_counter() - wall0) / len(group)
+        for (i, scenario), end in zip(group, ends):
+            row = fan_result_row(scenario, end)
+            summary = {"scenario": scenario.name, "model": scenario.model, "engine": "fan",
+                       "end_reason": row["end_reason"], "end_time_s": row["end_time_s"], "wall_time_s": wall_s}
+            out[i] = (i, row, None, summary)
+    return [out[i] for i, _ in items]
 
 
 # ------------------------------------------------------------------------------------------------
@@ -486,9 +554,9 @@ def _iter_process_pool(work, keep_rows, workers, chunk):
             raise
 
 
-def _iter_serial(work, keep_rows):
-    for i, d in work:
-        yield fly_run(i, d, keep_rows)
+def _iter_serial(work, keep_rows, chunk=128):
+    for c in _chunks(work, chunk):
+        yield from _fly_chunk(c, keep_rows)
 
 
 def _iter_dask(work, keep_rows, scheduler, chunk):
@@ -557,13 +625,14 @@ def run_sweep(spec: SweepSpec, out_dir, *, workers: int | None = None, scheduler
     meta_path.write_text(json.dumps(meta, indent=2) + "\n")
 
     by_id = {r.run_id: r for r in spec.runs}
-    todo = [(r.run_id, r.doc) for r in spec.runs if r.run_id not in done]
+    todo = [(r.run_id, r.scenario or r.doc) for r in spec.runs if r.run_id not in done]
     keep = spec.save_telemetry
     if workers is None:
         workers = os.cpu_count() or 1
     if chunk is None:
         # a few chunks per worker: small enough to balance, big enough that IPC is cheap
-        chunk = max(1, min(64, len(todo) // (4 * max(1, workers)) or 1))
+        # (up to 128: a chunk's 3dof runs fly as one vectorized fan)
+        chunk = max(1, min(128, len(todo) // (4 * max(1, workers)) or 1))
     if serial or (scheduler is None and workers <= 1):
         source = _iter_serial(todo, keep)
     elif scheduler is not None:

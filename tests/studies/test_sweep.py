@@ -4,6 +4,8 @@ Every comparison here is exact (==, row for row, cell for cell): the runs are th
 deterministic numba kernels on the same machine whichever process flies them, and the CSV
 cells are repr(float), which round-trips exactly. Any difference is a bug (a run flown with
 other inputs, a row lost or duplicated on resume), not rounding, so no tolerance is allowed.
+The 3dof runs fly in fans (sim_core.digital.fan) of whatever size the chunking gives: a run
+flown in a fan of 1 and in a fan of 10 gives the same row to the bit.
 """
 
 from __future__ import annotations
@@ -170,3 +172,23 @@ def test_the_monte_carlo_example_disperses_the_sensor_bias():
     column = next(c for c in spec.input_columns if "tdot_sensor_bias" in c)
     draws = np.array([r.inputs[column] for r in spec.runs])
     assert abs(draws.mean()) < 0.1 and 0.05 < draws.std() < 0.15  # sigma 0.1 R/s about 0, n = 32
+
+
+def test_rows_flown_with_telemetry_agree_with_the_fan_rows(serial_table, tmp_path):
+    """Kept telemetry needs every frame, so those runs fly one by one in run_batch; without it
+    they fly in fans (sim_core.digital.fan). The two differ by rounding only: 1e-9 relative (on
+    the scale of 1 for angles and nautical miles), as tests/digital/test_fan.py explains."""
+    spec = spec_from_dict({"title": "fp", "base": BASE, "kind": "footprint", "save_telemetry": True,
+                           "footprint": {"bank_deg": [-60.0, -30.0, 0.0, 30.0, 60.0], "alpha_deg": [25.0, 35.0]}})
+    run_sweep(spec, tmp_path, serial=True, progress=False)
+    (tmp_path / "fan.csv").write_text(serial_table)
+    fan_rows, batch_rows = read_results(tmp_path / "fan.csv"), read_results(tmp_path / "results.csv")
+    assert len(list((tmp_path / "runs").iterdir())) == len(batch_rows) == len(fan_rows) == 10
+    for f, b in zip(fan_rows, batch_rows):
+        assert f.keys() == b.keys()
+        for key, value in f.items():
+            if isinstance(value, str) or key == "run_id":
+                assert value == b[key], key
+            else:
+                scale = 1.0 if key.endswith(("_deg", "_nm")) else 0.0
+                assert abs(value - b[key]) <= 1e-9 * max(abs(value), abs(b[key]), scale), (key, value, b[key])
