@@ -28,9 +28,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from sim_core.digital import state as S
-from sim_core.digital.atmosphere import atmosphere_at
+from sim_core.digital.atmosphere import ATM_US1962, COL_A_FPS, COL_SQRT_RHO, atmosphere_at
 from sim_core.digital.flight import ALPHA_HELD
-from sim_core.dos.function_generator import _lerp, _segment, fg1
+from sim_core.dos.function_generator import CURVES_PER_TWO_VARIABLE_FUNCTION as N_MACH_CURVES, _lerp, _segment, fg1
 from sim_core.dos.modes import END_GROUND, END_NONFINITE, END_RUNNING, END_TF, END_VELOCITY
 from sim_core.dos.timing import TICKS_PER_S
 from sim_core.jit import inline_kernel, kernel
@@ -39,8 +39,8 @@ from sim_core.vecmath import vexp, vlog, vsincos
 from sim_core.vehicle import FG2_CD, FG2_CL, FG2_CY_BETA
 
 # rows of the per-run work array of one derivative evaluation
-W_H_FT, W_V_FPS, W_SIN_LAT, W_COS_LAT, W_VER_FPS, W_VH_FPS, W_RHO_SLUG_FT3, W_CL, W_CD, W_CY = range(10)
-N_WORK = 10
+W_H_FT, W_V_FPS, W_SIN_LAT, W_COS_LAT, W_VER_FPS, W_VH_FPS, W_RHO_SLUG_FT3, W_MACH, W_CL, W_CD, W_CY = range(11)
+N_WORK = 11
 # rows of what the frame's evaluation reports for the peaks: an array apart from W, since a pass
 # that reads and writes rows of one array is one LLVM cannot prove free of overlaps
 R_QBAR_PSF, R_QDOT_BTU_FT2S, R_LIFT_FPS2, R_DRAG_FPS2 = range(4)
@@ -61,7 +61,7 @@ DOWNRANGE_SAMPLE_FRAMES = 16
 _STEFAN_BOLTZMANN_BTU = 4.7564e-13  # sim_core.digital.heating's constant
 
 
-@inline_kernel
+@kernel
 def _kinematics(n, X, P, W):
     """Vector pass 1: altitude, relative speed and the latitude's sine and cosine."""
     for s in range(n):
@@ -81,30 +81,64 @@ def _kinematics(n, X, P, W):
         W[W_VH_FPS, s] = vh
 
 
-@inline_kernel
-def _air(n, P, U, W, curves, atm_h0_ft, atm_dh_ft, atm_columns, fg2_p):
-    """Scalar pass: density and the coefficients at this Mach number (table lookups)."""
+@kernel
+def _atmosphere(n, P, W, atm_h0_ft, atm_dh_ft, atm_columns):
+    """Scalar pass: density and Mach number (a table lookup, which LLVM does not vectorize).
+    Inside the 1962 table, us1962_lookup's interpolation written out (the same arithmetic,
+    without the dispatch and the beta_e column); anywhere else, atmosphere_at itself."""
+    h_top_ft = atm_h0_ft + (atm_columns.shape[0] - 1) * atm_dh_ft
     for s in range(n):
-        rho, beta_e, sound = atmosphere_at(int(P[S.P_ATM_MODEL, s]), W[W_H_FT, s], atm_h0_ft, atm_dh_ft,
-                                           atm_columns, P[S.P_RHO0_SLUG_FT3, s], P[S.P_SCALE_HEIGHT_FT, s])
+        h = W[W_H_FT, s]
+        if P[S.P_ATM_MODEL, s] == ATM_US1962 and atm_h0_ft < h < h_top_ft:
+            x = (h - atm_h0_ft) / atm_dh_ft
+            i = int(x)
+            f = x - i
+            root = atm_columns[i, COL_SQRT_RHO] + f * (atm_columns[i + 1, COL_SQRT_RHO] - atm_columns[i, COL_SQRT_RHO])
+            rho = root * root
+            sound = atm_columns[i, COL_A_FPS] + f * (atm_columns[i + 1, COL_A_FPS] - atm_columns[i, COL_A_FPS])
+        else:
+            rho, beta_e, sound = atmosphere_at(int(P[S.P_ATM_MODEL, s]), h, atm_h0_ft, atm_dh_ft, atm_columns,
+                                               P[S.P_RHO0_SLUG_FT3, s], P[S.P_SCALE_HEIGHT_FT, s])
         W[W_RHO_SLUG_FT3, s] = rho * P[S.P_DENSITY_SCALE, s]
-        c_l = 0.0
-        c_d = 0.0
-        c_y = 0.0
-        if P[S.P_AERO_ON, s] != 0.0:
-            mach = W[W_V_FPS, s] / sound
-            k, g = _segment(mach, fg2_p[FG2_CL])
-            c_l = P[S.P_CL_SCALE, s] * _lerp(curves[0, k, s], curves[0, k + 1, s], g)
-            k, g = _segment(mach, fg2_p[FG2_CD])
-            c_d = P[S.P_CD_SCALE, s] * _lerp(curves[1, k, s], curves[1, k + 1, s], g)
-            k, g = _segment(mach, fg2_p[FG2_CY_BETA])
-            c_y = U[S.U_BETA_RAD, s] * _lerp(curves[2, k, s], curves[2, k + 1, s], g)
-        W[W_CL, s] = c_l
-        W[W_CD, s] = c_d
-        W[W_CY, s] = c_y
+        W[W_MACH, s] = W[W_V_FPS, s] / sound
 
 
 @inline_kernel
+def _across_mach(mach, ps, curves, c, s):
+    """fg2's second interpolation, between the curves at this run's alpha, written as a sum of
+    tent functions of Mach so that it has no search (and vectorizes): the same line between
+    the two neighbouring curves, the end curves held beyond the ends, to within an ulp."""
+    lo, hi = ps[0], ps[N_MACH_CURVES - 1]
+    m = lo if mach < lo else (hi if mach > hi else mach)
+    y = 0.0
+    for k in range(N_MACH_CURVES):
+        w = 1.0
+        if k > 0:
+            rising = (m - ps[k - 1]) / (ps[k] - ps[k - 1])
+            w = rising if rising < w else w
+        if k < N_MACH_CURVES - 1:
+            falling = (ps[k + 1] - m) / (ps[k + 1] - ps[k])
+            w = falling if falling < w else w
+        y += (w if w > 0.0 else 0.0) * curves[c, k, s]
+    return y
+
+
+@kernel
+def _coefficients(n, P, U, W, curves, fg2_p):
+    """Vector pass: C_L, C_D and C_Y at each run's Mach number."""
+    ps_l, ps_d, ps_y = fg2_p[FG2_CL], fg2_p[FG2_CD], fg2_p[FG2_CY_BETA]
+    for s in range(n):
+        mach = W[W_MACH, s]
+        aero = P[S.P_AERO_ON, s] != 0.0
+        c_l = P[S.P_CL_SCALE, s] * _across_mach(mach, ps_l, curves, 0, s)
+        c_d = P[S.P_CD_SCALE, s] * _across_mach(mach, ps_d, curves, 1, s)
+        c_y = U[S.U_BETA_RAD, s] * _across_mach(mach, ps_y, curves, 2, s)
+        W[W_CL, s] = c_l if aero else 0.0
+        W[W_CD, s] = c_d if aero else 0.0
+        W[W_CY, s] = c_y if aero else 0.0
+
+
+@kernel
 def _forces(n, X, P, T, W, D, R):
     """Vector pass 2: gravity, the aerodynamic forces, heating, and dx/dt into D."""
     for s in range(n):
@@ -169,10 +203,11 @@ def _forces(n, X, P, T, W, D, R):
         R[R_DRAG_FPS2, s] = drag
 
 
-@inline_kernel
+@kernel
 def _derivatives(n, X, P, U, T, W, D, R, curves, atm_h0_ft, atm_dh_ft, atm_columns, fg2_p):
     _kinematics(n, X, P, W)
-    _air(n, P, U, W, curves, atm_h0_ft, atm_dh_ft, atm_columns, fg2_p)
+    _atmosphere(n, P, W, atm_h0_ft, atm_dh_ft, atm_columns)
+    _coefficients(n, P, U, W, curves, fg2_p)
     _forces(n, X, P, T, W, D, R)
 
 
