@@ -87,7 +87,7 @@ def kernel_only(work):
         out = (np.zeros(n, np.int64), np.zeros(n, np.int64), np.zeros((4, n)), np.zeros((4, n), np.int64), np.zeros(n))
         t0 = time.perf_counter()
         fly_fan(X, U, P, p0, d0, sc0.frame_ticks, sc0.end_tick, sc0.stop_altitude_ft, sc0.stop_velocity_fps,
-                *setups[0].flight_tables()[:6], ALPHA_HELD, ALPHA_HELD, *out)
+                *setups[0].flight_tables()[:6], ALPHA_HELD, ALPHA_HELD, *out, 0)
         total += time.perf_counter() - t0
     return total
 

@@ -268,9 +268,10 @@ def _sample_downrange(n, X, P, t_s, down, p0, d0):
 @kernel
 def fly_fan(X, U, P, p0, d0, frame_ticks, end_tick, stop_altitude_ft, stop_velocity_fps,
             atm_h0_ft, atm_dh_ft, atm_columns, fg2_x, fg2_p, fg2_y, alpha_v_fps, alpha_deg,
-            end_reason, end_ticks, peaks, peak_ticks, down):
-    """Fly every run (column) of X (N_STATE, N), U (N_INPUTS, N), P (N_PARAMS, N) from tick 0
-    to its end; p0, d0 (3, N): the unit start point and start direction of each run's great
+            end_reason, end_ticks, peaks, peak_ticks, down, start_tick):
+    """Fly every run (column) of X (N_STATE, N), U (N_INPUTS, N), P (N_PARAMS, N) from
+    ``start_tick`` (0: the initial state; later: a state flown to then, as the predictor's) to its
+    end; p0, d0 (3, N): the unit start point and start direction of each run's great
     circle (Earth-fixed) for the downrange count.
 
     Writes each run's end state into X and U (the inputs of its last frame), its end reason and
@@ -306,7 +307,7 @@ def fly_fan(X, U, P, p0, d0, frame_ticks, end_tick, stop_altitude_ft, stop_veloc
     dt_s = frame_ticks / TICKS_PER_S
     half = 0.5 * dt_s
     sixth = dt_s / 6.0
-    tick = 0
+    tick = start_tick
     frame = 0
     while n > 0:
         K1 = K[0]
@@ -454,7 +455,7 @@ def fly_scenarios(scenarios, setups=None):
     peak_ticks = np.zeros((N_PEAKS, n), dtype=np.int64)
     down = np.zeros(n)
     fly_fan(X, U, P, p0, d0, first.frame_ticks, first.end_tick, first.stop_altitude_ft, first.stop_velocity_fps,
-            *tables[:6], ALPHA_HELD, ALPHA_HELD, end_reason, end_ticks, peaks, peak_ticks, down)
+            *tables[:6], ALPHA_HELD, ALPHA_HELD, end_reason, end_ticks, peaks, peak_ticks, down, 0)
     ends = []
     work = np.zeros((6, S.N_STATE))
     aux = np.zeros(S.N_AUX)

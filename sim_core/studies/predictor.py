@@ -9,9 +9,10 @@ It is a pure function of the state vector, inputs and parameters of ``sim_core.p
 it is called from is untouched. The live server that will call it (issue 5) does not exist
 yet; ``predict_from_setup`` is the entry point for tests and studies.
 
-Each fan member is a digital-only (3dof) flight - the same kernel as ``run_batch``'s
-``fly_3dof`` (``fly_digital``) - so with alpha held, bank 0 from a state is exactly the 3dof
-run from that state.
+The fan flies in one vectorized flight (sim_core.digital.fan, the sweeps' engine), the same
+equations as ``run_batch``'s 3dof runs (``fly_digital``) to 1e-9 relative: with alpha held,
+bank 0 from a state lands where the 3dof run from that state lands. A landing point is the
+last frame's state (the start state itself if the clock is already at the end).
 """
 
 from __future__ import annotations
@@ -23,12 +24,10 @@ import numpy as np
 
 from sim_core import variables as C
 from sim_core.digital import state as S
-from sim_core.digital.flight import ALPHA_HELD, fly_digital
-from sim_core.dos.modes import END_REASON_NAMES, EndReason
+from sim_core.digital.fan import N_PEAKS, fly_fan
+from sim_core.digital.flight import ALPHA_HELD, report_frame
+from sim_core.dos.modes import END_REASON_NAMES, MODE_OP, EndReason
 from sim_core.digital.translational import relative_speed_fps
-from sim_core.dos.timing import TICKS_PER_S
-
-_ROWS = 512  # scratch telemetry buffer; only the last row of each flight is kept
 
 
 @dataclass(frozen=True)
@@ -47,25 +46,6 @@ class LandingPoint:
 class Prediction:
     fan: tuple  # LandingPoint per bank of the fan, in the fan's order
     current: LandingPoint  # with the current controls (alpha, bank, beta as they are now)
-
-
-def _fly_ahead(x0, u0, p, tick, frame_ticks, end_tick, stop_altitude_ft, stop_velocity_fps, tables, profiles,
-               rows, work, aux, program):
-    x = x0.copy()
-    u = u0.copy()
-    first = 0  # the caller's row at ``tick`` is not needed: the predictor keeps the end only
-    last = None
-    while True:
-        n, reason, tick = fly_digital(x, u, p, tick, frame_ticks, end_tick, stop_altitude_ft, stop_velocity_fps,
-                                      *tables, *profiles, rows, first, work, aux, *program)
-        if n > 0:
-            last = rows[n - 1].copy()
-        if reason != EndReason.BUFFER_FULL:
-            break
-    if last is None:  # already at tf: nothing flown
-        last = np.full(C.N_CHANNELS, np.nan)
-        last[C.CH_T_S] = tick / TICKS_PER_S
-    return last, EndReason(reason)
 
 
 def _point(row, reason, bank_deg, alpha_deg):
@@ -88,24 +68,30 @@ def predict(x, u, p, tick, frame_ticks, end_tick, stop_altitude_ft, stop_velocit
     u = np.ascontiguousarray(u, dtype=np.float64)
     tables = (float(atm_h0_ft), float(atm_dh_ft), atm_columns, fg2_x, fg2_p, fg2_y)
     profiles = (profile_v_fps, profile_rtg_ft, profile_crtg_ft)
-    rows = np.zeros((_ROWS, C.N_CHANNELS))
-    work = np.zeros((6, S.N_STATE))
-    aux = np.zeros(S.N_AUX)
-    program = (alpha_program_v_fps, alpha_program_deg)
     alpha_deg = math.degrees(u[S.U_ALPHA_RAD])
     if len(alpha_program_v_fps) >= 2:
         alpha_deg = float(np.interp(relative_speed_fps(x, p), alpha_program_v_fps, alpha_program_deg))
-    fan = []
-    for bank in banks_deg:
-        ub = u.copy()
-        ub[S.U_MU_RAD] = math.radians(bank)
-        row, reason = _fly_ahead(x, ub, p, int(tick), int(frame_ticks), int(end_tick), float(stop_altitude_ft),
-                                 float(stop_velocity_fps), tables, profiles, rows, work, aux, program)
-        fan.append(_point(row, reason, bank, alpha_deg))
-    row, reason = _fly_ahead(x, u, p, int(tick), int(frame_ticks), int(end_tick), float(stop_altitude_ft),
-                             float(stop_velocity_fps), tables, profiles, rows, work, aux, program)
-    current = _point(row, reason, math.degrees(u[S.U_MU_RAD]), alpha_deg)
-    return Prediction(tuple(fan), current)
+    # one fan: a column per bank, and the last one with the current controls
+    banks = [float(b) for b in banks_deg]
+    n = len(banks) + 1
+    X = np.repeat(x[:, None], n, axis=1)
+    U = np.repeat(u[:, None], n, axis=1)
+    P = np.repeat(np.ascontiguousarray(p, dtype=np.float64)[:, None], n, axis=1)
+    U[S.U_MU_RAD, :-1] = np.radians(banks)
+    unused = np.zeros((3, n))  # the downrange count: no great circle here
+    reasons, ticks = np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.int64)
+    peaks, peak_ticks, down = np.zeros((N_PEAKS, n)), np.zeros((N_PEAKS, n), dtype=np.int64), np.zeros(n)
+    fly_fan(X, U, P, unused, unused.copy(), int(frame_ticks), int(end_tick), float(stop_altitude_ft),
+            float(stop_velocity_fps), *tables, alpha_program_v_fps, alpha_program_deg,
+            reasons, ticks, peaks, peak_ticks, down, int(tick))
+    row = np.zeros(C.N_CHANNELS)
+    work, aux = np.zeros(S.N_STATE), np.zeros(S.N_AUX)
+    points = []
+    for j, bank in enumerate(banks + [math.degrees(u[S.U_MU_RAD])]):
+        report_frame(row, np.ascontiguousarray(X[:, j]), np.ascontiguousarray(U[:, j]), p, int(ticks[j]),
+                     float(MODE_OP), *tables, *profiles, work, aux)
+        points.append(_point(row, EndReason(int(reasons[j])), bank, alpha_deg))
+    return Prediction(tuple(points[:-1]), points[-1])
 
 
 def predict_from_setup(setup, scenario, x=None, u=None, tick=0, banks_deg=(-60.0, -30.0, 0.0, 30.0, 60.0),

@@ -139,7 +139,7 @@ def test_an_alpha_program_flies_as_in_fly_digital():
     peaks, peak_ticks, down = np.zeros((4, n)), np.zeros((4, n), np.int64), np.zeros(n)
     tables = setups[0].flight_tables()
     fly_fan(X, U, P, p0, d0, sc0.frame_ticks, sc0.end_tick, sc0.stop_altitude_ft, sc0.stop_velocity_fps,
-            *tables[:6], v_fps, alpha_deg, reason, ticks, peaks, peak_ticks, down)
+            *tables[:6], v_fps, alpha_deg, reason, ticks, peaks, peak_ticks, down, 0)
     for j, st in enumerate(setups):
         x, u = st.state.copy(), st.inputs.copy()
         rows = np.zeros((8192, C.N_CHANNELS))

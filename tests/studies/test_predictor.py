@@ -1,9 +1,10 @@
 """The predictor (issue 7 item 2): fast-time fly-ahead over a fan of banks from a live state.
 
-Bank 0 from a state must land exactly where a full 3dof run from that state lands: both are
-the same deterministic kernel (fly_digital) from the same state and clock, so the comparison
-is exact (==); any difference means the predictor flew something else (another alpha, a
-shifted clock, a mutated state).
+Bank 0 from a state must land where a full 3dof run from that state lands. The predictor
+flies its fan in one vectorized flight (sim_core.digital.fan) and the runs fly fly_digital:
+the same equations from the same state and clock, which agree to 1e-9 relative and to the
+frame (tests/digital/test_fan.py says why). Another alpha, a shifted clock or a mutated state
+moves a landing point by far more than that; the end frame must be the same one exactly.
 """
 
 from __future__ import annotations
@@ -26,6 +27,15 @@ from sim_core.studies.predictor import predict_from_setup
 from tests.studies.test_sweep import BASE
 
 
+def _lands_at(point, row):
+    """A landing point at a telemetry row: the same frame, the same place to 1e-9."""
+    assert point.t_s == row[C.CH_T_S]
+    assert point.lat_deg == pytest.approx(row[C.CH_LAT_DEG], rel=1e-9, abs=1e-9)
+    assert point.lon_deg == pytest.approx(row[C.CH_LON_DEG], rel=1e-9, abs=1e-9)
+    assert point.h_ft == pytest.approx(row[C.CH_H_FT], rel=1e-9)
+    return True
+
+
 def _scenario(bank_deg=0.0):
     doc = copy.deepcopy(BASE)
     doc["initial"]["bank_deg"] = bank_deg
@@ -40,8 +50,8 @@ def test_bank_zero_from_the_start_equals_the_3dof_run():
     assert np.array_equal(setup.state, x0) and np.array_equal(setup.inputs, u0)  # nothing mutated
     end = run_batch(sc).rows[-1]
     p0 = pred.fan[1]
-    assert (p0.t_s, p0.lat_deg, p0.lon_deg, p0.h_ft) == (end[C.CH_T_S], end[C.CH_LAT_DEG], end[C.CH_LON_DEG], end[C.CH_H_FT])
-    assert pred.current == p0  # the current controls are bank 0
+    assert _lands_at(p0, end)
+    assert pred.current == p0  # the current controls are bank 0: the same column of the same fan
     assert pred.fan[0].lat_deg > 0.0 > pred.fan[2].lat_deg  # left bank north, right bank south
 
 
@@ -62,8 +72,7 @@ def test_mid_flight_prediction_equals_the_rest_of_the_run():
     u_now[S.U_MU_RAD] = math.radians(20.0)
     pred = predict_from_setup(setup, sc, x=x, u=u_now, tick=tick, banks_deg=(0.0,))
     end = run_batch(sc).rows[-1]
-    assert (pred.fan[0].t_s, pred.fan[0].lat_deg, pred.fan[0].lon_deg) == (
-        end[C.CH_T_S], end[C.CH_LAT_DEG], end[C.CH_LON_DEG])
+    assert _lands_at(pred.fan[0], end)
     # the same manoeuvre flown by the kernel straight through
     x2, u2 = x.copy(), u_now.copy()
     last = None
@@ -75,7 +84,7 @@ def test_mid_flight_prediction_equals_the_rest_of_the_run():
         tick = tick2
         if int(reason) != int(EndReason.BUFFER_FULL):
             break
-    assert (pred.current.t_s, pred.current.lat_deg) == (last[C.CH_T_S], last[C.CH_LAT_DEG])
+    assert _lands_at(pred.current, last)
     assert pred.current.lat_deg < 0.0  # a right bank turns the eastward entry south
 
 
@@ -112,7 +121,7 @@ def test_alpha_program_sets_every_frame_from_its_starting_speed():
     np.testing.assert_array_equal(flat[:, C.CH_LAT_DEG], held[:, C.CH_LAT_DEG])
     # and the predictor flies it: bank 0 with the program lands where the kernel run lands
     pred = predict_from_setup(digital_setup(sc), sc, banks_deg=(0.0,), alpha_program=program)
-    assert (pred.fan[0].t_s, pred.fan[0].lat_deg) == (rows[-1, C.CH_T_S], rows[-1, C.CH_LAT_DEG])
+    assert _lands_at(pred.fan[0], rows[-1])
     assert pred.fan[0].alpha_deg == pytest.approx(np.interp(rows[0, C.CH_V_FPS], *program), abs=0.5)
 
 
