@@ -7,7 +7,7 @@
   the runs one by one through ``run_batch`` (``fly_run``: what sweeps did before the fan, and
   still do when telemetry is kept).
 * process-pool scaling: the same runs through ``ProcessPoolExecutor`` with 1 and 2 workers in
-  chunks of 128, each pool warmed (numba cache loaded in every worker) before timing;
+  chunks of 256 (the sweep's FAN_CHUNK), each pool warmed (numba cache loaded in every worker) before timing;
   speed-up = t1 / t2.
 * full-hybrid runs per second (``nominal``, TRFCS automatic), serial.
 * the factor against the seed's analog repetitive operation (seed 000: 80,000 x real time):
@@ -38,10 +38,10 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from sim_core.studies.sweep import _fly_chunk, fly_run, spec_from_dict  # noqa: E402
+from sim_core.studies.sweep import FAN_CHUNK, _fly_chunk, fly_run, spec_from_dict  # noqa: E402
 
 SEED_REPETITIVE_X = 80000.0
-CHUNK = 128
+CHUNK = FAN_CHUNK
 
 
 def footprint_work(n):

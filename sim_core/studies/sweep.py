@@ -50,6 +50,9 @@ from sim_core.units import FT_PER_NM
 ASSETS_DIR = Path(__file__).resolve().parents[2] / "assets"
 SWEEPS_DIR = ASSETS_DIR / "sweeps"
 KINDS = ("footprint", "grid", "monte_carlo")
+# the most runs sent to a worker at once: a chunk's 3dof runs fly as one vectorized fan, whose
+# cost per run falls with its width (per run: 0.9 ms at 12 runs, 0.3 ms at 128, 0.2 ms at 512)
+FAN_CHUNK = 256
 MODELS = ("3dof", "hybrid")
 
 # results.csv columns after run_id and the input columns (which depend on the spec)
@@ -554,7 +557,7 @@ def _iter_process_pool(work, keep_rows, workers, chunk):
             raise
 
 
-def _iter_serial(work, keep_rows, chunk=128):
+def _iter_serial(work, keep_rows, chunk=FAN_CHUNK):
     for c in _chunks(work, chunk):
         yield from _fly_chunk(c, keep_rows)
 
@@ -631,8 +634,7 @@ def run_sweep(spec: SweepSpec, out_dir, *, workers: int | None = None, scheduler
         workers = os.cpu_count() or 1
     if chunk is None:
         # a few chunks per worker: small enough to balance, big enough that IPC is cheap
-        # (up to 128: a chunk's 3dof runs fly as one vectorized fan)
-        chunk = max(1, min(128, len(todo) // (4 * max(1, workers)) or 1))
+        chunk = max(1, min(FAN_CHUNK, len(todo) // (4 * max(1, workers)) or 1))
     if serial or (scheduler is None and workers <= 1):
         source = _iter_serial(todo, keep)
     elif scheduler is not None:
