@@ -162,15 +162,16 @@ def main(argv=None):
               f"the fan is {one * args.runs / w:.1f} x faster")
 
     t1s, t2s = [], []
-    for _ in range(max(1, args.repeats // 2)):
+    for _ in range(args.repeats):
         t1s.append(pooled(work, 1))
         t2s.append(pooled(work, 2))
     t1, t2 = statistics.median(t1s), statistics.median(t2s)
     res["pool_1_worker_runs_per_s"] = args.runs / t1
     res["pool_2_workers_runs_per_s"] = args.runs / t2
     res["pool_speedup_2_cores"] = t1 / t2
+    res["pool_2_workers_over_serial"] = w / t2
     print(f"process pool: 1 worker {args.runs / t1:.0f} runs/s, 2 workers {args.runs / t2:.0f} runs/s, "
-          f"speed-up {t1 / t2:.2f}x (goal >= 1.8x)")
+          f"speed-up {t1 / t2:.2f}x (goal >= 1.8x); 2 workers against the serial fans: {w / t2:.2f}x")
 
     if args.hybrid:
         from sim_core.batch import run_batch

@@ -22,7 +22,7 @@ from sim_core.batch import run_batch
 from sim_core.digital import state as S
 from sim_core.digital.fan import ALPHA_HELD, PEAK_NAMES, fan_key, fly_fan, fly_scenarios, great_circle_basis
 from sim_core.digital.flight import alpha_program_arrays, fly_digital, report_frame
-from sim_core.dos.modes import END_REASON_NAMES, MODE_OP
+from sim_core.dos.modes import END_REASON_NAMES, MODE_OP, EndReason
 from sim_core.prepare import digital_setup
 from sim_core.scenario import ScenarioError, read_toml, resolve_scenario_path, scenario_from_dict
 
@@ -170,3 +170,48 @@ def test_runs_that_cannot_share_a_fan_are_refused():
     with pytest.raises(ValueError, match="fan_key"):
         fly_scenarios([hybrid])
     assert ALPHA_HELD.shape == (0,)
+
+
+def _arrays(setups):
+    n = len(setups)
+    X = np.ascontiguousarray(np.stack([st.state for st in setups], 1))
+    U = np.ascontiguousarray(np.stack([st.inputs for st in setups], 1))
+    P = np.ascontiguousarray(np.stack([st.params for st in setups], 1))
+    p0, d0 = np.zeros((3, n)), np.zeros((3, n))
+    for j in range(n):
+        p0[:, j], d0[:, j] = great_circle_basis(0.0, 0.0, 0.0)
+    outs = (np.zeros(n, np.int64), np.zeros(n, np.int64), np.zeros((4, n)), np.zeros((4, n), np.int64), np.zeros(n))
+    return X, U, P, p0, d0, outs
+
+
+def test_a_run_that_goes_non_finite_ends_alone_and_the_others_fly_on():
+    scenarios = [scenario_from_dict(_doc("nominal_3dof", **{"initial.bank_deg": b}), name=f"b{b}")
+                 for b in (-30.0, 0.0, 30.0)]
+    setups = [digital_setup(sc) for sc in scenarios]
+    X, U, P, p0, d0, (reason, ticks, peaks, peak_ticks, down) = _arrays(setups)
+    X[S.X_VN_FPS, 1] = np.nan  # a corrupted state in the middle column
+    sc0 = scenarios[0]
+    fly_fan(X, U, P, p0, d0, sc0.frame_ticks, sc0.end_tick, sc0.stop_altitude_ft, sc0.stop_velocity_fps,
+            *setups[0].flight_tables()[:6], ALPHA_HELD, ALPHA_HELD, reason, ticks, peaks, peak_ticks, down, 0)
+    assert END_REASON_NAMES[int(reason[1])] == END_REASON_NAMES[int(EndReason.NONFINITE)]
+    assert ticks[1] == sc0.frame_ticks  # caught at the first frame it was checked
+    healthy = fly_scenarios([scenarios[0], scenarios[2]])
+    for j, end in ((0, healthy[0]), (2, healthy[1])):
+        assert reason[j] == end.end_reason and ticks[j] / 64000.0 == end.row[C.CH_T_S]
+        # flown beside the NaN run, each ends where it ends flown without it
+        assert end.row[C.CH_R_FT] == pytest.approx(X[S.X_R_FT, j], rel=1e-13)
+        assert end.row[C.CH_LAT_DEG] == pytest.approx(math.degrees(X[S.X_LAT_RAD, j]), abs=1e-9)
+
+
+def test_downrange_past_half_way_round_the_earth_is_unwrapped_as_along_the_track():
+    """alpha 18 deg (L/D 1.9) from the nominal entry flies ~11,600 nm: past the antipode of the
+    entry point, where the end point's own great-circle angle wraps to the other side."""
+    from sim_core.studies.sweep import fan_result_row, result_row
+
+    sc = scenario_from_dict(_doc("nominal_3dof", **{"initial.alpha_deg": 18.0}), name="long")
+    fan_row = fan_result_row(sc, fly_scenarios([sc])[0])
+    batch_row = result_row(sc, run_batch(sc))
+    half_way_nm = math.pi * sc.earth.re_ft / 6076.115486
+    assert batch_row["downrange_nm"] > half_way_nm
+    assert fan_row["downrange_nm"] == pytest.approx(batch_row["downrange_nm"], rel=REL)
+    assert fan_row["crossrange_nm"] == pytest.approx(batch_row["crossrange_nm"], rel=REL, abs=REL)
