@@ -17,7 +17,7 @@
 
 Usage::
 
-    /work/venv/bin/python benchmarks/bench_sweep.py [--runs 1000] [--repeats 5] [--hybrid 2] [--cold] [--json PATH]
+    /work/venv/bin/python benchmarks/bench_sweep.py [--runs 4000] [--repeats 5] [--hybrid 2] [--cold] [--json PATH]
 """
 
 from __future__ import annotations
@@ -122,7 +122,7 @@ def cold_and_warm_start():
 
 def main(argv=None):
     ap = argparse.ArgumentParser()
-    ap.add_argument("--runs", type=int, default=1000)
+    ap.add_argument("--runs", type=int, default=4000)
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--hybrid", type=int, default=2)
     ap.add_argument("--one-by-one", type=int, default=100, help="runs flown one by one for contrast (0: skip)")
