@@ -93,8 +93,9 @@ def test_betts_shuttle_in_an_exponential_atmosphere_on_a_spherical_earth_matches
     _assert_fan_matches_batch(docs)
 
 
-@pytest.mark.parametrize("name", ["nesc_04_sphere_drag_round_nonrotating", "nesc_06_sphere_drag_rotating",
-                                  "nesc_01_dropped_sphere_dragless"])
+@pytest.mark.parametrize("name", ["nesc_01_dropped_sphere_dragless", "nesc_04_sphere_drag_round_nonrotating",
+                                  "nesc_05_sphere_drag_round_rotating", "nesc_06_sphere_drag_rotating",
+                                  "nesc_09_cannonball_east", "nesc_10_cannonball_north"])
 def test_the_nesc_spheres_fly_the_same_in_a_fan(name):
     doc = load_scenario_doc(name)
     if doc.get("run", {}).get("model", "3dof") != "3dof" or doc.get("events"):
