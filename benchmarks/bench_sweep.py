@@ -71,7 +71,7 @@ def serial_one_by_one(work):
 
 def kernel_only(work):
     """fly_fan on ready arrays, chunk by chunk: the integration without setup or rows."""
-    from sim_core.digital.fan import ALPHA_HELD, fly_fan, great_circle_basis
+    from sim_core.digital.fan import ALPHA_HELD, fly_fan, great_circle_basis, stack_runs
     from sim_core.prepare import digital_setup
 
     total = 0.0
@@ -79,9 +79,7 @@ def kernel_only(work):
         setups = [digital_setup(sc) for _, sc in c]
         sc0 = c[0][1]
         n = len(c)
-        X = np.ascontiguousarray(np.stack([st.state for st in setups], 1))
-        U = np.ascontiguousarray(np.stack([st.inputs for st in setups], 1))
-        P = np.ascontiguousarray(np.stack([st.params for st in setups], 1))
+        X, U, P = stack_runs(setups)
         basis = great_circle_basis(0.0, 0.0, 0.0)
         p0, d0 = np.tile(basis[0][:, None], n), np.tile(basis[1][:, None], n)
         out = (np.zeros(n, np.int64), np.zeros(n, np.int64), np.zeros((4, n)), np.zeros((4, n), np.int64), np.zeros(n))

@@ -424,6 +424,13 @@ def great_circle_basis(lat_deg, lon_deg, heading_deg):
     return p0, math.cos(hd) * east + math.sin(hd) * north
 
 
+def stack_runs(setups):
+    """(X, U, P): the state, inputs and parameters of DigitalSetups as fly_fan's [quantity, run]
+    arrays (fresh copies: fly_fan writes the end states into X and U)."""
+    return tuple(np.ascontiguousarray(np.stack([getattr(st, name) for st in setups], axis=1))
+                 for name in ("state", "inputs", "params"))
+
+
 def fly_scenarios(scenarios, setups=None):
     """Fly 3dof scenarios of one fan_key together; returns a FanEnd per scenario, in order."""
     from sim_core import variables as C
@@ -441,9 +448,7 @@ def fly_scenarios(scenarios, setups=None):
     first = scenarios[0]
     tables = setups[0].flight_tables()
     n = len(scenarios)
-    X = np.ascontiguousarray(np.stack([st.state for st in setups], axis=1))
-    U = np.ascontiguousarray(np.stack([st.inputs for st in setups], axis=1))
-    P = np.ascontiguousarray(np.stack([st.params for st in setups], axis=1))
+    X, U, P = stack_runs(setups)
     p0 = np.zeros((3, n))
     d0 = np.zeros((3, n))
     for j, sc in enumerate(scenarios):

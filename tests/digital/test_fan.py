@@ -20,7 +20,7 @@ import pytest
 from sim_core import variables as C
 from sim_core.batch import run_batch
 from sim_core.digital import state as S
-from sim_core.digital.fan import ALPHA_HELD, PEAK_NAMES, fan_key, fly_fan, fly_scenarios, great_circle_basis
+from sim_core.digital.fan import ALPHA_HELD, PEAK_NAMES, fan_key, fly_fan, fly_scenarios, great_circle_basis, stack_runs
 from sim_core.digital.flight import alpha_program_arrays, fly_digital, report_frame
 from sim_core.dos.modes import END_REASON_NAMES, MODE_OP, EndReason
 from sim_core.prepare import digital_setup
@@ -124,20 +124,23 @@ def test_each_run_flies_the_same_whatever_runs_fly_beside_it():
     assert len({e.row[C.CH_T_S] for e in together}) > 3  # the runs did end at different frames
 
 
+def _arrays(setups):
+    """fly_fan's arguments for these setups: the runs, the great circles, the outputs."""
+    n = len(setups)
+    X, U, P = stack_runs(setups)
+    p0, d0 = np.zeros((3, n)), np.zeros((3, n))
+    for j in range(n):
+        p0[:, j], d0[:, j] = great_circle_basis(0.0, 0.0, 0.0)
+    outs = (np.zeros(n, np.int64), np.zeros(n, np.int64), np.zeros((4, n)), np.zeros((4, n), np.int64), np.zeros(n))
+    return X, U, P, p0, d0, outs
+
+
 def test_an_alpha_program_flies_as_in_fly_digital():
     v_fps, alpha_deg = alpha_program_arrays([3000.0, 12000.0, 20000.0, 26000.0], [15.0, 25.0, 35.0, 40.0])
     scenarios = [scenario_from_dict(_doc("nominal_3dof", **{"initial.bank_deg": b}), name=f"b{b}") for b in (-40.0, 0.0, 40.0)]
     setups = [digital_setup(sc) for sc in scenarios]
     sc0 = scenarios[0]
-    n = len(setups)
-    X = np.ascontiguousarray(np.stack([st.state for st in setups], 1))
-    U = np.ascontiguousarray(np.stack([st.inputs for st in setups], 1))
-    P = np.ascontiguousarray(np.stack([st.params for st in setups], 1))
-    p0, d0 = np.zeros((3, n)), np.zeros((3, n))
-    for j in range(n):
-        p0[:, j], d0[:, j] = great_circle_basis(0.0, 0.0, 0.0)
-    reason, ticks = np.zeros(n, np.int64), np.zeros(n, np.int64)
-    peaks, peak_ticks, down = np.zeros((4, n)), np.zeros((4, n), np.int64), np.zeros(n)
+    X, U, P, p0, d0, (reason, ticks, peaks, peak_ticks, down) = _arrays(setups)
     tables = setups[0].flight_tables()
     fly_fan(X, U, P, p0, d0, sc0.frame_ticks, sc0.end_tick, sc0.stop_altitude_ft, sc0.stop_velocity_fps,
             *tables[:6], v_fps, alpha_deg, reason, ticks, peaks, peak_ticks, down, 0)
@@ -171,18 +174,6 @@ def test_runs_that_cannot_share_a_fan_are_refused():
     with pytest.raises(ValueError, match="fan_key"):
         fly_scenarios([hybrid])
     assert ALPHA_HELD.shape == (0,)
-
-
-def _arrays(setups):
-    n = len(setups)
-    X = np.ascontiguousarray(np.stack([st.state for st in setups], 1))
-    U = np.ascontiguousarray(np.stack([st.inputs for st in setups], 1))
-    P = np.ascontiguousarray(np.stack([st.params for st in setups], 1))
-    p0, d0 = np.zeros((3, n)), np.zeros((3, n))
-    for j in range(n):
-        p0[:, j], d0[:, j] = great_circle_basis(0.0, 0.0, 0.0)
-    outs = (np.zeros(n, np.int64), np.zeros(n, np.int64), np.zeros((4, n)), np.zeros((4, n), np.int64), np.zeros(n))
-    return X, U, P, p0, d0, outs
 
 
 def test_a_run_that_goes_non_finite_ends_alone_and_the_others_fly_on():
