@@ -7,6 +7,7 @@ import functools
 import math
 import os
 from dataclasses import dataclass, replace
+from pathlib import Path
 
 import numpy as np
 

@@ -5,15 +5,16 @@ A sweep wants one results row per run, not a telemetry row per frame, and its ru
 in their numbers, so they are flown together: each RK4 stage is one pass over all the runs still
 flying, in structure-of-arrays form ([quantity, run]), which LLVM turns into SIMD code. The
 equations are those of sim_core.digital.translational.state_derivatives, term for term, with
-three differences, all below 1e-15 relative per evaluation:
+these differences, each below 1e-15 relative per evaluation:
 
 * sin and cos of latitude and the radiative term's powers use sim_core.vecmath (libm does not
-  vectorize here);
+  vectorize here), the stagnation temperature's fourth root two square roots;
 * sin and cos of the flight-path angle and heading are read off the velocity components
   (rdot / V, ...) instead of going through atan2;
-* the aerodynamic tables are looked up in a scalar pass between two vector passes (lookups do
-  not vectorize), with the alpha interpolation done once per frame, since alpha is held over a
-  frame: the same arithmetic as the function generator's fg2.
+* the aerodynamic coefficients: fg2's interpolation in alpha is done once per frame (alpha is
+  held over a frame), the one in Mach as a sum of tent functions (no search, so it
+  vectorizes); the atmosphere is looked up in a scalar pass between the vector passes
+  (lookups do not vectorize).
 
 Frame logic follows sim_core.digital.flight.fly_digital: every frame's state is checked and its
 peaks counted after the step, the initial state's peaks too; alpha held or flown to a program
@@ -30,6 +31,7 @@ import numpy as np
 from sim_core.digital import state as S
 from sim_core.digital.atmosphere import ATM_US1962, COL_A_FPS, COL_SQRT_RHO, atmosphere_at
 from sim_core.digital.flight import ALPHA_HELD
+from sim_core.digital.heating import STEFAN_BOLTZMANN_BTU
 from sim_core.dos.function_generator import CURVES_PER_TWO_VARIABLE_FUNCTION as N_MACH_CURVES, _lerp, _segment, fg1
 from sim_core.dos.modes import END_GROUND, END_NONFINITE, END_RUNNING, END_TF, END_VELOCITY
 from sim_core.dos.timing import TICKS_PER_S
@@ -57,8 +59,6 @@ N_PEAKS = 4
 # every this many frames the downrange angle is sampled, to count whole turns (a frame moves
 # under 0.5 deg, so 16 frames are far inside the half turn that unwrapping allows)
 DOWNRANGE_SAMPLE_FRAMES = 16
-
-_STEFAN_BOLTZMANN_BTU = 4.7564e-13  # sim_core.digital.heating's constant
 
 
 @kernel
@@ -319,7 +319,7 @@ def fly_fan(X, U, P, p0, d0, frame_ticks, end_tick, stop_altitude_ft, stop_veloc
             q_dot = R[R_QDOT_BTU_FT2S, s]
             ts = 0.0
             if q_dot > 0.0:
-                ts = math.sqrt(math.sqrt(q_dot / (Ps[S.P_EMISSIVITY, s] * _STEFAN_BOLTZMANN_BTU)))
+                ts = math.sqrt(math.sqrt(q_dot / (Ps[S.P_EMISSIVITY, s] * STEFAN_BOLTZMANN_BTU)))
             values = (ts, (lift * T[2, s] + drag * T[3, s]) / G0_FPS2, R[R_QBAR_PSF, s], q_dot)
             for i in range(N_PEAKS):
                 v = values[i]
