@@ -32,7 +32,7 @@ from sim_core.dos.modes import EndReason, Mode
 from sim_core.dos.timing import TICKS_PER_S
 from sim_core.executive import Executive
 from sim_core.recorder import Recorder, read_journal
-from sim_core.scenario import SCENARIOS_DIR, ScenarioError, load_scenario, scenario_from_dict, validate_initial
+from sim_core.scenario import SCENARIOS_DIR, ScenarioError, load_scenario, validate_initial
 from sim_core.replay import journal_scenario
 
 RUN_ID = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.\-]*$")

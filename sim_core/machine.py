@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import math
 import tomllib
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -18,7 +17,7 @@ from sim_core.analog.attitude import dcm_from_aero_angles, dcm_from_euler, quate
 from sim_core.digital import state as S
 from sim_core.dos.modes import EndReason, Mode
 from sim_core.digital.flight import alpha_program_arrays
-from sim_core.dos.timing import FUNCTION_GENERATOR_TICKS, TICKS_PER_S, ticks_from_seconds
+from sim_core.dos.timing import FUNCTION_GENERATOR_TICKS, TICKS_PER_S
 from sim_core import machine_kernel as K
 from sim_core.machine_kernel import N_D, N_MC, run_machine
 from sim_core.prepare import digital_setup
@@ -186,7 +185,6 @@ class HybridMachine:
     # -- initial conditions -------------------------------------------------------------------
     def _initial_analog_state(self):
         ic = self.scenario.initial
-        x, p = self.setup.state, self.setup.params
         # flight path and heading of the relative velocity at IC (seed conventions)
         gamma, sigma = math.radians(ic.flight_path_deg), math.radians(ic.heading_deg)
         if ic.attitude_from_euler:

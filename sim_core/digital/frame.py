@@ -1,8 +1,6 @@
 """What the digital section reports at the end of a major cycle: trajectory, heating and
 guidance channels of a telemetry row (the "trajectory words" sent to the analog every T1)."""
 
-import math
-
 from sim_core import variables as C
 from sim_core.digital import state as S
 from sim_core.digital.earth import ecef_ft

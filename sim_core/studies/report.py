@@ -23,7 +23,6 @@ from pathlib import Path
 
 import numpy as np
 
-from sim_core import variables as C
 from sim_core.variables import BY_NAME as _VARIABLES
 
 TS_LIMIT_R = _VARIABLES["Ts_R"].limit_max  # the dictionary's stagnation-temperature limit

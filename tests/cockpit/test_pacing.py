@@ -125,7 +125,6 @@ def test_hold_and_ts_reanchor_never_fast_forward():
     time.sleep(0.5)
     p.call(lambda: setattr(d, "mode", "HOLD")).result()
     held_tick = d.tick
-    t_hold = wall_clock()
     time.sleep(1.0)
     assert d.tick == held_tick  # HOLD: time stands still
     slip_op = p.stats.slip_s

@@ -22,7 +22,7 @@ import pyarrow.parquet as pq
 import pytest
 
 from sim_core.recorder import read_journal
-from tests.executive.common import doc, journal, nominal_doc, to_toml
+from tests.executive.common import doc, nominal_doc, to_toml
 
 ROOT = Path(__file__).resolve().parents[2]
 RUN_SIM = ROOT / "run_sim.py"
