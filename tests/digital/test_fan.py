@@ -207,3 +207,29 @@ def test_downrange_past_half_way_round_the_earth_is_unwrapped_as_along_the_track
     assert batch_row["downrange_nm"] > half_way_nm
     assert fan_row["downrange_nm"] == pytest.approx(batch_row["downrange_nm"], rel=REL)
     assert fan_row["crossrange_nm"] == pytest.approx(batch_row["crossrange_nm"], rel=REL, abs=REL)
+
+
+@pytest.mark.parametrize("name", ["_kinematics", "_coefficients", "_forces"])
+def test_the_vector_passes_compile_to_simd_code(name):
+    """The fan is fast because these loops become SIMD code; a libm call or a table lookup
+    slipped into one, or LLVM's run-time check limit (sim_core/jit.py) lost, makes them scalar
+    again without changing a result. Compiled afresh (numba shows no assembly of cached code),
+    they must hold packed double-precision instructions (SSE2's ...pd, or AVX's on ymm/zmm)."""
+    import re
+
+    import numba
+
+    from sim_core.digital import fan
+    from sim_core.jit import OPTIONS
+
+    fresh = numba.njit(**{**OPTIONS, "cache": False})(getattr(fan, name).py_func)
+    n = 64
+    rng = np.random.default_rng(1)
+    X, P, U = rng.random((S.N_STATE, n)) + 1.0, rng.random((S.N_PARAMS, n)) + 1.0, rng.random((S.N_INPUTS, n))
+    W, D, R, T = rng.random((fan.N_WORK, n)) + 1.0, np.zeros((S.N_STATE, n)), np.zeros((fan.N_REPORT, n)), rng.random((4, n))
+    curves, ps = rng.random((3, 7, n)), np.sort(rng.random((4, 7)), axis=1)
+    args = {"_kinematics": (n, X, P, W), "_coefficients": (n, P, U, W, curves, ps), "_forces": (n, X, P, T, W, D, R)}
+    fresh(*args[name])
+    asm = "\n".join(fresh.inspect_asm().values())
+    packed = re.findall(r"\bv?(?:mul|add|sub|div|sqrt|fmadd\d*)pd\b", asm)
+    assert len(packed) >= 8, f"{name}: {len(packed)} packed double instructions: the loop is not vectorized"
