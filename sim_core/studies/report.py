@@ -309,8 +309,64 @@ def report_sweep(sweep_dir, out_dir=None):
             f"{', '.join(inputs)}. End reasons: {', '.join(f'{k} {v}' for k, v in sorted(reasons.items()))}. "
             f"Downrange {min(r['downrange_nm'] for r in rows):.0f}-{max(r['downrange_nm'] for r in rows):.0f} nmi, "
             f"crossrange {min(r['crossrange_nm'] for r in rows):.0f}-{max(r['crossrange_nm'] for r in rows):.0f} nmi.")
-    return _write_md(out, f"Sweep {title}", [("Summary", text, None), ("Footprint", "", p1),
-                                             ("Downrange and crossrange", "", p2)])
+    sections = [("Summary", text, None), ("Footprint", "", p1), ("Downrange and crossrange", "", p2),
+                ("Statistics of the results", statistics_table(rows), None)]
+    if meta.get("kind") == "monte_carlo":
+        sections.append(("Dispersions", "Each output's histogram over the runs, its mean (solid) and "
+                         "mean +/- 3 sigma (dashed).", _dispersion_figure(plt, rows, title, out)))
+    return _write_md(out, f"Sweep {title}", sections)
+
+
+# the results columns a sweep's statistics cover, in the table's order
+STATISTICS_COLUMNS = ("end_time_s", "end_h_ft", "end_v_fps", "end_gamma_deg", "downrange_nm", "crossrange_nm",
+                      "peak_Ts_R", "peak_nz_g", "peak_qbar_psf", "peak_qdot_btu_ft2s", "final_rtg_nm",
+                      "final_crtg_nm", "final_dr_err_nm", "final_cr_err_nm")
+
+
+def result_statistics(rows, columns=STATISTICS_COLUMNS):
+    """{column: {n, mean, std, min, p05, p50, p95, max}} over the rows' finite values (std with
+    n - 1; percentiles linear between order statistics, numpy's default)."""
+    stats = {}
+    for col in columns:
+        values = np.array([r[col] for r in rows if col in r], dtype=float)
+        values = values[np.isfinite(values)]
+        if values.size == 0:
+            continue
+        p05, p50, p95 = np.percentile(values, [5.0, 50.0, 95.0])
+        stats[col] = {"n": int(values.size), "mean": float(values.mean()),
+                      "std": float(values.std(ddof=1)) if values.size > 1 else 0.0,
+                      "min": float(values.min()), "p05": float(p05), "p50": float(p50), "p95": float(p95),
+                      "max": float(values.max())}
+    return stats
+
+
+def statistics_table(rows):
+    """result_statistics as a Markdown table (4 significant digits)."""
+    keys = ("n", "mean", "std", "min", "p05", "p50", "p95", "max")
+    lines = ["| column | " + " | ".join(keys) + " |", "| --- |" + " ---: |" * len(keys)]
+    for col, st in result_statistics(rows).items():
+        lines.append(f"| `{col}` | " + " | ".join(f"{st[k]:.4g}" for k in keys) + " |")
+    return "\n".join(lines)
+
+
+def _dispersion_figure(plt, rows, title, out):
+    cols = ("final_rtg_nm", "final_crtg_nm", "peak_Ts_R", "peak_nz_g", "peak_qbar_psf", "end_time_s")
+    stats = result_statistics(rows, cols)
+    fig, axes = plt.subplots(2, 3, figsize=(11, 6))
+    for ax, col in zip(axes.flat, cols):
+        if col not in stats:
+            ax.set_visible(False)
+            continue
+        st = stats[col]
+        ax.hist([r[col] for r in rows if np.isfinite(r[col])], bins=min(40, max(5, st["n"] // 10)), color="0.6")
+        ax.axvline(st["mean"], color="C0")
+        for k in (-3.0, 3.0):
+            ax.axvline(st["mean"] + k * st["std"], color="C0", ls="--", lw=0.8)
+        ax.set_xlabel(col)
+        ax.set_title(f"mean {st['mean']:.4g}, sigma {st['std']:.3g}", fontsize=8)
+        ax.grid(alpha=0.3)
+    fig.suptitle(f"{title}: dispersions over {len(rows)} runs")
+    return _save(fig, out / "dispersion.png")
 
 
 def report_dir(path, out_dir=None):

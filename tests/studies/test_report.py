@@ -25,6 +25,7 @@ def _pngs_linked(out, names):
     for name in names:
         assert (out / name).read_bytes()[:8] == PNG_MAGIC
         assert f"({name})" in md
+    return md
 
 
 def test_run_report(tmp_path):
@@ -39,6 +40,32 @@ def test_sweep_report(tmp_path):
     run_sweep(spec, tmp_path, serial=True, progress=False)
     report_dir(tmp_path)
     _pngs_linked(tmp_path, ("footprint.png", "range_crossrange.png"))
+
+
+def test_monte_carlo_report_gives_statistics_and_dispersions(tmp_path):
+    """The statistics in report.md are those of results.csv, recomputed here with the
+    standard library (statistics.mean / stdev), independently of the report's numpy."""
+    import statistics
+
+    from sim_core.studies.report import result_statistics
+    from sim_core.studies.sweep import read_results
+
+    spec = spec_from_dict({"base": BASE, "kind": "monte_carlo", "monte_carlo": {
+        "n": 24, "seed": 5, "dispersions": {"initial.flight_path_deg": {"sigma": 0.1},
+                                            "dispersion.density_scale": {"sigma": 0.05}}}})
+    run_sweep(spec, tmp_path, serial=True, progress=False)
+    report_dir(tmp_path)
+    md = _pngs_linked(tmp_path, ("footprint.png", "range_crossrange.png", "dispersion.png"))
+    rows = read_results(tmp_path / "results.csv")
+    stats = result_statistics(rows)
+    for col in ("peak_Ts_R", "final_rtg_nm", "end_time_s"):
+        values = [r[col] for r in rows]
+        assert stats[col]["n"] == 24
+        assert stats[col]["mean"] == pytest.approx(statistics.mean(values), rel=1e-12)
+        assert stats[col]["std"] == pytest.approx(statistics.stdev(values), rel=1e-9)
+        assert stats[col]["min"] == min(values) and stats[col]["max"] == max(values)
+        assert f"| `{col}` | 24 | {statistics.mean(values):.4g} |" in md
+    assert stats["peak_Ts_R"]["std"] > 0.0  # the dispersions did disperse
 
 
 def test_corridor_equilibrium_glide_balances_lift():
