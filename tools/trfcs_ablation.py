@@ -1,9 +1,10 @@
 #!/usr/bin/env python3
-"""What each element of the TRFCS design does: fly the nominal entry, the steep dispersion and the
-nominal entry with its guidance failing hard-over at 100 s, with one element changed at a time and print the seed's figures of merit. Writes nothing but a
+"""What each element of the TRFCS design does: fly the nominal entry, the steep dispersion, the
+nominal entry with its guidance failing hard-over at 100 s and the nominal entry with 12 % more
+drag, with one element changed at a time, and print the seed's figures of merit. Writes nothing but a
 temporary control-law file. Run from the repository root:
 
-    python tools/trfcs_ablation.py
+    python tools/trfcs_ablation.py [--markdown]
 """
 
 import copy
@@ -23,6 +24,8 @@ from sim_core.scenario import resolve_scenario_path, scenario_from_dict  # noqa:
 
 VARIANTS = {
     "design (assets/trfcs.toml)": {},
+    "short-period gain 0.2 (before the Monte Carlo)": {"k_alpha_tdot_deg_per_R_s": "0.2"},
+    "short-period gain 0.4": {"k_alpha_tdot_deg_per_R_s": "0.4"},
     "no skip path (k_ph = 0)": {"k_alpha_tdot_slow_deg_per_R_s": "0.0"},
     "skip path filter 3 s": {"tdot_slow_filter_tau_s": "3.0"},
     "skip gain not cut at low V": {"slow_gain_scale": "[1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0]"},
@@ -37,7 +40,8 @@ VARIANTS = {
 }
 
 
-CASES = (("nominal", None), ("steep", ("initial", "flight_path_deg", -1.5)), ("wild", "wild"))
+CASES = (("nominal", None), ("steep", ("initial", "flight_path_deg", -1.5)), ("wild", "wild"),
+         ("drag+12%", ("dispersion", "cd_scale", 1.12)))
 
 
 def rise_ft(rows):
@@ -47,9 +51,11 @@ def rise_ft(rows):
 
 
 def main():
+    markdown = "--markdown" in sys.argv[1:]  # the rows of docs/trfcs_design.md's table
     design = (ROOT / "assets" / "trfcs.toml").read_text()
     base = tomllib.loads(resolve_scenario_path("nominal").read_text())
-    print(f"{'variant':30s} {'case':8s} {'skip ft':>8s} {'Ts R':>6s} {'qbar':>6s} {'nz':>5s} {'miss nm':>8s}")
+    if not markdown:
+        print(f"{'variant':30s} {'case':9s} {'skip ft':>8s} {'Ts R':>6s} {'qbar':>6s} {'nz':>5s} {'miss nm':>8s}")
     with tempfile.TemporaryDirectory() as tmp:
         for label, subs in VARIANTS.items():
             text = design
@@ -64,12 +70,17 @@ def main():
                 if mod == "wild":
                     doc["events"] = [{"t_s": 100.0, "failure": "guidance_wild"}]
                 elif mod:
-                    doc[mod[0]][mod[1]] = mod[2]
+                    doc.setdefault(mod[0], {})[mod[1]] = mod[2]
                 result = run_batch(scenario_from_dict(doc))
                 s = result.summary
-                print(f"{label:30s} {case:8s} {rise_ft(result.rows):8.0f} {s['peaks']['Ts_R']['value']:6.0f} "
-                      f"{s['peaks']['qbar_psf']['value']:6.0f} {s['peaks']['nz_g']['value']:5.2f} "
-                      f"{s['final']['rtg_nm']:8.1f}  {'' if s['end_reason'] == 'end_of_entry_velocity' else s['end_reason']}")
+                cells = (label, case, f"{rise_ft(result.rows):.0f}", f"{s['peaks']['Ts_R']['value']:.0f}",
+                         f"{s['peaks']['qbar_psf']['value']:.0f}", f"{s['peaks']['nz_g']['value']:.2f}",
+                         f"{s['final']['rtg_nm']:.1f}", "" if s["end_reason"] == "end_of_entry_velocity" else s["end_reason"])
+                if markdown:
+                    print("| " + " | ".join(cells) + " |")
+                else:
+                    print(f"{cells[0]:30s} {cells[1]:9s} {cells[2]:>8s} {cells[3]:>6s} {cells[4]:>6s} {cells[5]:>5s} "
+                          f"{cells[6]:>8s}  {cells[7]}")
 
 
 if __name__ == "__main__":

@@ -101,3 +101,40 @@ def test_peaks_nearly_independent_of_initial_conditions(dispersed):
     assert (q.max() - q.min()) / q.mean() <= 0.10, q
     assert (nz.max() - nz.min()) / nz.mean() <= 0.25, nz
     assert np.all(q < 400.0) and np.all(nz < 3.0)
+
+
+# Off-nominal vehicles and air, each about 4 sigma of the Monte Carlo example's dispersions
+# (assets/sweeps/monte_carlo_nominal.toml: sigma 3 % on C_L and C_D, 5 % on density). With the
+# short-period path's gain at 0.2 deg per R/s (0.25 now), 12 % more drag made the pitch motion
+# diverge (alpha swinging -50..140 deg, nz 6 g, 700 nm off), and so did 12 % less lift: found
+# through that Monte Carlo, whose run 9 swung to 3 g (docs/trfcs_design.md). Both cases fail here
+# with the old gain (tried).
+OFF_NOMINAL = {
+    "drag +12 %": ("cd_scale", 1.12),
+    "drag -12 %": ("cd_scale", 0.88),
+    "lift +12 %": ("cl_scale", 1.12),
+    "lift -12 %": ("cl_scale", 0.88),
+    "density +15 %": ("density_scale", 1.15),
+    "density -15 %": ("density_scale", 0.85),
+}
+
+
+@pytest.mark.parametrize("case", sorted(OFF_NOMINAL))
+def test_off_nominal_vehicles_keep_a_steady_attitude(case):
+    """The TRFCS keeps alpha inside its schedule's band and the load under its 2 g limit with
+    an airframe or an atmosphere 12-15 % off. Bounds: alpha within 5 deg of the schedule's
+    floor (15 deg) and ceiling (58 deg) after the first pull-out (the trim lags the command by a
+    few degrees in a pull-up); nz below the limiter's 2 g; the entry ends at the end-of-entry
+    speed within 60 nm (the guidance's 1.5 R/s of authority cannot absorb a 12 % L/D error:
+    measured 1-51 nm)."""
+    key, value = OFF_NOMINAL[case]
+    doc = _doc("nominal")
+    doc.setdefault("dispersion", {})[key] = value
+    result = run_batch(scenario_from_dict(doc))
+    rows = result.rows
+    after = rows[:, C.CH_T_S] > 500.0
+    alpha = rows[after, C.CH_ALPHA_DEG]
+    assert alpha.min() > 10.0 and alpha.max() < 63.0, (case, alpha.min(), alpha.max())
+    assert rows[:, C.CH_NZ_G].max() < 2.0, (case, rows[:, C.CH_NZ_G].max())
+    assert result.summary["end_reason"] == "end_of_entry_velocity", case
+    assert abs(result.summary["final"]["rtg_nm"]) < 60.0, (case, result.summary["final"]["rtg_nm"])
