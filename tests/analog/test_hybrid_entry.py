@@ -85,8 +85,8 @@ def test_dispersed_automatic_entries_do_not_skip(dispersed):
 
 def test_automatic_entries_reach_the_end_of_entry_point(dispersed):
     # 35 nm at 2,500 ft/s is inside a terminal-area energy-management capture (the Shuttle's TAEM
-    # begins ~50 nm out); measured 3-29 nm. The steep entry (gamma -1.5 deg) loses energy the
-    # down-range loop cannot all make up: it ends 44 nm short today, held to 60 nm as a guard.
+    # begins ~50 nm out); measured 3-27 nm. The steep entry (gamma -1.5 deg) loses energy the
+    # down-range loop cannot all make up: it ends 41 nm short today, held to 60 nm as a guard.
     for name, (s, _) in dispersed.items():
         assert s["end_reason"] == "end_of_entry_velocity", name
         bound_nm = 60.0 if name == "steep" else 35.0
