@@ -24,6 +24,7 @@ import logging
 import os
 import secrets
 import sys
+import time
 from collections import deque
 from pathlib import Path
 
@@ -619,9 +620,20 @@ def serve(config: ServerConfig, open_browser: bool = False, log_level: str = "wa
     if config.viser_port is not None:
         print(f"3D view:            http://{config.url_host()}:{config.viser_port}/ (if free; see the status)")
     print(f"scenario {config.scenario}; recording to {config.runs_dir}" if config.runs_dir else "recording off")
+    # the lifespan builds the machine before uvicorn listens: on a first start numba compiles its
+    # kernels (about half a minute; later starts load them from the cache in a second or two)
+    print("starting (the first start compiles the simulation's kernels: about 30 s) ...")
     sys.stdout.flush()
-    if open_browser:
-        threading.Timer(1.5, lambda: webbrowser.open(config.pilot_url)).start()
+
+    def announce_ready():
+        while not server.started and not server.should_exit:
+            time.sleep(0.2)
+        if server.started:
+            print(f"ready: serving on {config.pilot_url}", flush=True)
+            if open_browser:
+                webbrowser.open(config.pilot_url)
+
+    threading.Thread(target=announce_ready, name="announce-ready", daemon=True).start()
     try:
         server.run()
     except KeyboardInterrupt:  # uvicorn re-raises the SIGINT after its graceful shutdown
