@@ -127,17 +127,24 @@ def test_hold_and_ts_reanchor_never_fast_forward():
     held_tick = d.tick
     time.sleep(1.0)
     assert d.tick == held_tick  # HOLD: time stands still
-    slip_op = p.stats.slip_s
     p.call(lambda: setattr(d, "mode", "OP")).result()
     t_op = wall_clock()
     time.sleep(0.5)
-    after, t_after, slip_after = d.tick, wall_clock(), p.stats.slip_s
-    # the resume continued from the held tick at 1x: the wall time since OP flown (less any
-    # slip the pacer reported for a stall of the box), not the 1.5 s since the HOLD; a slice
-    # (12.5 ms) computed ahead of its deadline, and one that may be late, either way
+    after, t_after = d.tick, wall_clock()
+    # the resume continued from the held tick at 1x: never more than the wall time since OP
+    # flown (a slice, 12.5 ms, may be computed ahead of its deadline), not the 1.5 s since HOLD
     flown = (after - held_tick) / TICKS_PER_S
-    assert flown <= (t_after - t_op) + 0.02  # never more than the wall time since OP
-    assert flown == pytest.approx((t_after - t_op) - (slip_after - slip_op), abs=0.06)
+    assert flown <= (t_after - t_op) + 0.02
+    # and at 1x from there: each published slice's (wall - reported slip) - simulated time since
+    # OP stays near 0, judged on the median over the slices of that 0.5 s. One sample of the
+    # tick was not enough: a stall of the box at that instant, before the pacer has noticed and
+    # reported it, counted as lost time (CI: 0.4375 s flown of 0.5). A fast-forward over the
+    # 1.0 s of HOLD would put the median at -1.0 s; a resume the starved box delays puts it
+    # above 0 (measured +41 ms with two busy processes alongside), hence the asymmetric bound.
+    resumed = rec.between(t_op, t_after)
+    offsets = sorted((w - t_op) - (k - held_tick) / TICKS_PER_S for w, k, mode in resumed if mode == "OP")
+    assert len(offsets) > 10, resumed
+    assert -0.03 < offsets[len(offsets) // 2] < 0.2, offsets
     # TS (1x -> 20x) takes effect at the next frame boundary; the clock re-anchors there
     p.call(lambda: setattr(d, "pending_scale", 20)).result()
     time.sleep(0.4)
