@@ -701,8 +701,7 @@ class Core:
         return out
 
     def cmd_replay_stop(self):
-        if self.driver is self.live:
-            raise ValueError("no replay is running")
+        self._replay()  # refuses when none is running
         self.pacer.driver = self.live
         self._event("session", {"replay": None})
         return {"mode": self.live.ex.mode.name}

@@ -500,14 +500,16 @@ def scenario_from_dict(doc: dict[str, Any], name="scenario") -> Scenario:
     )
 
 
-def resolve_toml_path(path_or_name, folder: Path) -> Path | None:
+def resolve_toml_path(path_or_name, folder: Path, error=ValueError, what="file", hint="") -> Path:
     """A path to a file, or the bare name (with or without .toml) of a file in ``folder``;
-    None when neither exists."""
+    ``error`` (a ValueError) "WHAT: no file 'NAME'HINT" when neither exists."""
     path = Path(path_or_name)
     if path.is_file():
         return path
     candidate = folder / (path.name if path.suffix == ".toml" else f"{path.name}.toml")
-    return candidate if candidate.is_file() else None
+    if candidate.is_file():
+        return candidate
+    raise error(f"{what}: no file {str(path_or_name)!r}{hint}")
 
 
 def read_toml(path: Path, what: str, error=ValueError) -> dict:
@@ -520,10 +522,7 @@ def read_toml(path: Path, what: str, error=ValueError) -> dict:
 
 def resolve_scenario_path(path_or_name) -> Path:
     """A path, or the bare name of a file in assets/scenarios/."""
-    path = resolve_toml_path(path_or_name, SCENARIOS_DIR)
-    if path is None:
-        raise ScenarioError(f"scenario: no file {str(path_or_name)!r}")
-    return path
+    return resolve_toml_path(path_or_name, SCENARIOS_DIR, ScenarioError, "scenario")
 
 
 def load_scenario(path_or_name) -> Scenario:

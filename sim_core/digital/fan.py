@@ -431,11 +431,39 @@ def stack_runs(setups):
                  for name in ("state", "inputs", "params"))
 
 
-def fly_scenarios(scenarios, setups=None):
-    """Fly 3dof scenarios of one fan_key together; returns a FanEnd per scenario, in order."""
+def fly_and_report(X, U, P, frame_ticks, end_tick, stop_altitude_ft, stop_velocity_fps, tables, profiles,
+                   alpha_program=(ALPHA_HELD, ALPHA_HELD), start_tick=0, p0=None, d0=None):
+    """fly_fan on these columns, then each run's last telemetry row (report_frame at its end
+    state, with its own guidance profiles: ``profiles[j]``, the 3 profile arrays of run j).
+    ``tables``: the atmosphere and the two-variable store (flight_tables()[:6]); p0, d0: the great
+    circles of the downrange count (none: no count). Returns a FanEnd per column, in order."""
     from sim_core import variables as C
     from sim_core.digital.flight import report_frame
     from sim_core.dos.modes import MODE_OP
+
+    n = X.shape[1]
+    if p0 is None:
+        p0, d0 = np.zeros((3, n)), np.zeros((3, n))
+    end_reason, end_ticks = np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.int64)
+    peaks, peak_ticks = np.zeros((N_PEAKS, n)), np.zeros((N_PEAKS, n), dtype=np.int64)
+    down = np.zeros(n)
+    fly_fan(X, U, P, p0, d0, int(frame_ticks), int(end_tick), float(stop_altitude_ft), float(stop_velocity_fps),
+            *tables, *alpha_program, end_reason, end_ticks, peaks, peak_ticks, down, int(start_tick))
+    work, aux = np.zeros(S.N_STATE), np.zeros(S.N_AUX)
+    ends = []
+    for j in range(n):
+        row = np.zeros(C.N_CHANNELS)
+        report_frame(row, np.ascontiguousarray(X[:, j]), np.ascontiguousarray(U[:, j]), np.ascontiguousarray(P[:, j]),
+                     int(end_ticks[j]), float(MODE_OP), *tables, *profiles[j], work, aux)
+        pk = {name: {"value": float(peaks[i, j]) if peaks[i, j] > -np.inf else float("nan"),
+                     "t_s": float(peak_ticks[i, j]) / TICKS_PER_S}
+              for i, name in enumerate(PEAK_NAMES)}
+        ends.append(FanEnd(row, int(end_reason[j]), pk, float(down[j])))
+    return ends
+
+
+def fly_scenarios(scenarios, setups=None):
+    """Fly 3dof scenarios of one fan_key together; returns a FanEnd per scenario, in order."""
     from sim_core.prepare import digital_setup
 
     if not scenarios:
@@ -446,30 +474,10 @@ def fly_scenarios(scenarios, setups=None):
     if setups is None:
         setups = [digital_setup(sc) for sc in scenarios]
     first = scenarios[0]
-    tables = setups[0].flight_tables()
-    n = len(scenarios)
     X, U, P = stack_runs(setups)
-    p0 = np.zeros((3, n))
-    d0 = np.zeros((3, n))
+    p0, d0 = np.zeros((3, len(scenarios))), np.zeros((3, len(scenarios)))
     for j, sc in enumerate(scenarios):
         ic = sc.initial
         p0[:, j], d0[:, j] = great_circle_basis(ic.latitude_deg, ic.longitude_deg, ic.heading_deg)
-    end_reason = np.zeros(n, dtype=np.int64)
-    end_ticks = np.zeros(n, dtype=np.int64)
-    peaks = np.zeros((N_PEAKS, n))
-    peak_ticks = np.zeros((N_PEAKS, n), dtype=np.int64)
-    down = np.zeros(n)
-    fly_fan(X, U, P, p0, d0, first.frame_ticks, first.end_tick, first.stop_altitude_ft, first.stop_velocity_fps,
-            *tables[:6], ALPHA_HELD, ALPHA_HELD, end_reason, end_ticks, peaks, peak_ticks, down, 0)
-    ends = []
-    work = np.zeros((6, S.N_STATE))
-    aux = np.zeros(S.N_AUX)
-    for j, st in enumerate(setups):
-        row = np.zeros(C.N_CHANNELS)
-        x, u = np.ascontiguousarray(X[:, j]), np.ascontiguousarray(U[:, j])
-        report_frame(row, x, u, st.params, int(end_ticks[j]), float(MODE_OP), *st.flight_tables(), work[5], aux)
-        pk = {name: {"value": float(peaks[i, j]) if peaks[i, j] > -np.inf else float("nan"),
-                     "t_s": float(peak_ticks[i, j]) / TICKS_PER_S}
-              for i, name in enumerate(PEAK_NAMES)}
-        ends.append(FanEnd(row, int(end_reason[j]), pk, float(down[j])))
-    return ends
+    return fly_and_report(X, U, P, first.frame_ticks, first.end_tick, first.stop_altitude_ft, first.stop_velocity_fps,
+                          setups[0].flight_tables()[:6], [st.flight_tables()[6:] for st in setups], p0=p0, d0=d0)

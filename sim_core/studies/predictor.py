@@ -24,9 +24,9 @@ import numpy as np
 
 from sim_core import variables as C
 from sim_core.digital import state as S
-from sim_core.digital.fan import N_PEAKS, fly_fan
-from sim_core.digital.flight import ALPHA_HELD, report_frame
-from sim_core.dos.modes import END_REASON_NAMES, MODE_OP, EndReason
+from sim_core.digital.fan import fly_and_report
+from sim_core.digital.flight import ALPHA_HELD
+from sim_core.dos.modes import END_REASON_NAMES, EndReason
 from sim_core.digital.translational import relative_speed_fps
 
 
@@ -78,19 +78,10 @@ def predict(x, u, p, tick, frame_ticks, end_tick, stop_altitude_ft, stop_velocit
     U = np.repeat(u[:, None], n, axis=1)
     P = np.repeat(np.ascontiguousarray(p, dtype=np.float64)[:, None], n, axis=1)
     U[S.U_MU_RAD, :-1] = np.radians(banks)
-    unused = np.zeros((3, n))  # the downrange count: no great circle here
-    reasons, ticks = np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.int64)
-    peaks, peak_ticks, down = np.zeros((N_PEAKS, n)), np.zeros((N_PEAKS, n), dtype=np.int64), np.zeros(n)
-    fly_fan(X, U, P, unused, unused.copy(), int(frame_ticks), int(end_tick), float(stop_altitude_ft),
-            float(stop_velocity_fps), *tables, alpha_program_v_fps, alpha_program_deg,
-            reasons, ticks, peaks, peak_ticks, down, int(tick))
-    row = np.zeros(C.N_CHANNELS)
-    work, aux = np.zeros(S.N_STATE), np.zeros(S.N_AUX)
-    points = []
-    for j, bank in enumerate(banks + [math.degrees(u[S.U_MU_RAD])]):
-        report_frame(row, np.ascontiguousarray(X[:, j]), np.ascontiguousarray(U[:, j]), p, int(ticks[j]),
-                     float(MODE_OP), *tables, *profiles, work, aux)
-        points.append(_point(row, EndReason(int(reasons[j])), bank, alpha_deg))
+    ends = fly_and_report(X, U, P, frame_ticks, end_tick, stop_altitude_ft, stop_velocity_fps, tables,
+                          [profiles] * n, (alpha_program_v_fps, alpha_program_deg), start_tick=tick)
+    points = [_point(end.row, EndReason(end.end_reason), bank, alpha_deg)
+              for end, bank in zip(ends, banks + [math.degrees(u[S.U_MU_RAD])])]
     return Prediction(tuple(points[:-1]), points[-1])
 
 

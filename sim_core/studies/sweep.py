@@ -329,10 +329,7 @@ def spec_from_dict(spec_doc: dict, name="sweep", spec_dir: Path | None = None) -
 
 
 def resolve_spec_path(path_or_name) -> Path:
-    path = resolve_toml_path(path_or_name, SWEEPS_DIR)
-    if path is None:
-        raise SweepError(f"spec: no file {str(path_or_name)!r} (a path, or a name in assets/sweeps/)")
-    return path
+    return resolve_toml_path(path_or_name, SWEEPS_DIR, SweepError, "spec", " (a path, or a name in assets/sweeps/)")
 
 
 def load_spec(path_or_name) -> SweepSpec:
@@ -379,7 +376,7 @@ def great_circle_point_rad(lat0_deg, lon0_deg, heading0_deg, lat_deg, lon_deg):
     return math.atan2(px * dx + py * dy + pz * dz, px * ax + py * ay + pz * az), cross
 
 
-def _output_row(scenario, final, peaks, end_reason, end_time_s, downrange_nm, crossrange_nm) -> dict:
+def _output_row(final, peaks, end_reason, end_time_s, downrange_nm, crossrange_nm) -> dict:
     return {
         "end_reason": end_reason, "end_time_s": end_time_s,
         "end_lat_deg": final["lat_deg"], "end_lon_deg": final["lon_deg"], "end_h_ft": final["h_ft"],
@@ -398,7 +395,7 @@ def result_row(scenario, result) -> dict:
     ic = scenario.initial
     down, cross = great_circle_ranges_nm(ic.latitude_deg, ic.longitude_deg, ic.heading_deg,
                                          rows[:, C.CH_LAT_DEG], rows[:, C.CH_LON_DEG], scenario.earth.re_ft)
-    return _output_row(scenario, s["final"], s["peaks"], s["end_reason"], s["end_time_s"],
+    return _output_row(s["final"], s["peaks"], s["end_reason"], s["end_time_s"],
                        float(down[-1]), float(cross[-1]))
 
 
@@ -417,7 +414,7 @@ def fan_result_row(scenario, end) -> dict:
     nm_per_rad = scenario.earth.re_ft / FT_PER_NM
     down, cross = down_rad * nm_per_rad, cross_rad * nm_per_rad
     reason = END_REASON_NAMES.get(end.end_reason, str(end.end_reason))
-    return _output_row(scenario, final, end.peaks, reason, float(row[C.CH_T_S]), down, cross)
+    return _output_row(final, end.peaks, reason, float(row[C.CH_T_S]), down, cross)
 
 
 def _scenario_of(run_id, doc_or_scenario):
@@ -442,7 +439,8 @@ def _fly_chunk(items, keep_rows):
     """Worker entry for a chunk of runs. Without telemetry, the 3dof runs without events fly in
     fans (sim_core.digital.fan: one vectorized flight for all the runs sharing frame, stops and
     vehicle); the others, and every run when telemetry is kept, fly one by one in run_batch.
-    The results are the same either way to within 1e-9 (tests/studies/test_sweep_fan.py)."""
+    The results are the same either way to within 1e-9 (tests/digital/test_fan.py and
+    tests/studies/test_sweep.py::test_rows_flown_with_telemetry_agree_with_the_fan_rows)."""
     if keep_rows:
         return [fly_run(i, d, keep_rows) for i, d in items]
     from sim_core.digital.fan import fan_key, fly_scenarios
