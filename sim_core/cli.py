@@ -1,0 +1,168 @@
+#!/usr/bin/env python3
+"""TRFCS re-entry simulator: command line.
+
+    python run_sim.py                      the real-time cockpit server (same as `serve`)
+    python run_sim.py serve [--host 127.0.0.1] [--port 8000] [--viser-port 8080] [--no-browser]
+                            [--token TOKEN] [--scenario nominal] [--runs-dir runs]
+    python run_sim.py batch SCENARIO --out DIR
+    python run_sim.py replay RUN_DIR/journal.jsonl --out DIR
+    python run_sim.py sweep SPEC --out DIR [--workers N | --scheduler tcp://HOST:PORT] [--resume]
+    python run_sim.py report RUN_DIR | SWEEP_DIR [--out DIR]
+    python run_sim.py report --study NAME --out DIR
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+
+
+def _batch(args):
+    from sim_core.batch import record_batch
+    from sim_core.scenario import load_scenario
+
+    scenario = load_scenario(args.scenario)
+    if os.path.exists(args.out) and not os.path.isdir(args.out):  # refuse before flying, not after
+        raise ValueError(f"--out: {args.out!r} exists and is not a folder")
+
+    def refused(event, exc):
+        for line in exc.messages:
+            print(f"refused: events[{event['index']}] at t = {event['t_s']:g} s: {line}", file=sys.stderr)
+
+    result = record_batch(scenario, args.out, on_refused=refused)
+    s = result.summary
+    print(f"{scenario.name}: {s['end_reason']} at t = {s['end_time_s']:.1f} s, {s['frames']} frames, "
+          f"{s['times_real_time']:.0f}x real time -> {args.out}")
+    return 0
+
+
+def _replay(args):
+    from sim_core.replay import ReplayMismatch, replay
+
+    if not os.path.isfile(args.journal):
+        raise ValueError(f"replay: no journal {args.journal!r}")
+    if os.path.exists(args.out) and not os.path.isdir(args.out):
+        raise ValueError(f"--out: {args.out!r} exists and is not a folder")
+    try:
+        r = replay(args.journal, args.out)
+    except ReplayMismatch as exc:
+        print(f"replay mismatch: {exc}", file=sys.stderr)
+        return 1
+    state = "complete" if r.complete else "incomplete"
+    print(f"replay {state}: {r.entries} journal entries, {r.dumps_verified} DUMP state hashes verified, "
+          f"{r.rows} rows, frame {r.frame}, tick {r.tick}, {r.wall_s:.2f} s wall -> {args.out}")
+    if r.problem:
+        print(f"note: {r.problem}")
+    return 0
+
+
+def _sweep(args):
+    from sim_core.studies.sweep import load_spec, run_sweep
+
+    spec = load_spec(args.spec)
+    outcome = run_sweep(spec, args.out, workers=args.workers, scheduler=args.scheduler,
+                        serial=args.serial, resume=True, progress=not args.no_progress)
+    rate = outcome.ran / outcome.wall_s if outcome.wall_s > 0 else float("inf")
+    print(f"{spec.name}: {outcome.ran} runs flown ({rate:.1f} runs/s), {outcome.skipped} already done, "
+          f"{len(outcome.rows)} rows -> {outcome.out_dir / 'results.csv'}")
+    return 0
+
+
+def _report(args):
+    from sim_core.studies.report import report_dir, report_study
+
+    if args.study:
+        out = report_study(args.study, args.out or os.path.join("runs", "studies", args.study))
+    elif args.dir:
+        out = report_dir(args.dir, args.out)
+    else:
+        raise ValueError("report: give RUN_DIR / SWEEP_DIR or --study NAME")
+    print(f"report -> {out}")
+    return 0
+
+
+def _serve(args):
+    from pathlib import Path
+
+    from cockpit.server import ServerConfig, serve
+
+    from sim_core.scenario import SCENARIOS_DIR
+
+    if not (SCENARIOS_DIR / f"{args.scenario}.toml").is_file():
+        raise ValueError(f"--scenario: no scenario {args.scenario!r} in assets/scenarios/")
+    config = ServerConfig(host=args.host, port=args.port,
+                          viser_port=None if args.viser_port is None or args.viser_port < 0 else args.viser_port,
+                          token=args.token, scenario=args.scenario,
+                          runs_dir=None if args.no_record else Path(args.runs_dir), slice_ms=args.slice_ms,
+                          test_hooks=args.test_hooks, **({"predictor": False} if args.no_predictor else {}))
+    return serve(config, open_browser=not args.no_browser, log_level=args.log_level)
+
+
+def _add_serve_args(p):
+    p.add_argument("--host", default="127.0.0.1", help="address to bind (default 127.0.0.1: this machine only)")
+    p.add_argument("--port", type=int, default=8000, help="HTTP / websocket port (8000)")
+    p.add_argument("--viser-port", type=int, default=8080, help="3D view port (8080; -1: no 3D view)")
+    p.add_argument("--no-browser", action="store_true", help="do not open the pilot page in a browser")
+    p.add_argument("--no-predictor", action="store_true",
+                   help="without the predictor display's background worker (as TRFCS_PREDICTOR=0)")
+    p.add_argument("--token", default=None, help="the instructor token (default: generated with secrets)")
+    p.add_argument("--scenario", default="nominal", help="scenario name in assets/scenarios/ (nominal)")
+    p.add_argument("--runs-dir", default="runs", help="where live sessions are recorded (runs/)")
+    p.add_argument("--no-record", action="store_true", help=argparse.SUPPRESS)
+    p.add_argument("--slice-ms", type=float, default=12.5, help="pacing slice in ms of wall time (12.5)")
+    p.add_argument("--log-level", default="warning", help="uvicorn log level (warning)")
+    p.add_argument("--test-hooks", action="store_true", help=argparse.SUPPRESS)
+
+
+def build_parser():
+    parser = argparse.ArgumentParser(prog="run_sim.py", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = parser.add_subparsers(dest="verb")
+    batch = sub.add_parser("batch", help="fly a scenario headless, as fast as possible")
+    batch.add_argument("scenario", help="a scenario TOML file, or the name of one in assets/scenarios/")
+    batch.add_argument("--out", required=True,
+                       help="output folder (journal.jsonl, telemetry.parquet, telemetry.csv, dump.txt, summary.json)")
+    batch.set_defaults(func=_batch)
+    rep = sub.add_parser("replay", help="re-fly a run from its journal, verifying the state hash at every DUMP")
+    rep.add_argument("journal", help="a run folder's journal.jsonl")
+    rep.add_argument("--out", required=True, help="output folder for the replay's own run folder")
+    rep.set_defaults(func=_replay)
+    sweep = sub.add_parser("sweep", help="fly a family of batch runs (footprint, grid, Monte Carlo) in parallel")
+    sweep.add_argument("spec", help="a sweep spec TOML file, or the name of one in assets/sweeps/")
+    sweep.add_argument("--out", required=True, help="output folder (results.csv, sweep.json, runs/)")
+    sweep.add_argument("--workers", type=int, default=None, help="process-pool size (all cores)")
+    sweep.add_argument("--scheduler", default=None, help="run on a Dask distributed cluster at tcp://HOST:PORT")
+    sweep.add_argument("--serial", action="store_true", help="fly in this process (debugging)")
+    sweep.add_argument("--resume", action="store_true",
+                       help="continue DIR/results.csv, skipping finished run ids (automatic when it exists)")
+    sweep.add_argument("--no-progress", action="store_true", help="no progress bar")
+    sweep.set_defaults(func=_sweep)
+    report = sub.add_parser("report", help="figures and report.md of a batch or sweep folder, or a study")
+    report.add_argument("dir", nargs="?", help="a batch output folder (telemetry.csv) or a sweep folder (results.csv)")
+    report.add_argument("--out", default=None, help="where to write (the folder itself for RUN_DIR / SWEEP_DIR)")
+    report.add_argument("--study", default=None,
+                        help="howe_rk4_precision, howe_energy_constraint, computing_delay, footprint, betts, trfcs")
+    report.set_defaults(func=_report)
+    serve = sub.add_parser("serve", help="the real-time cockpit server (the default verb)")
+    _add_serve_args(serve)
+    serve.set_defaults(func=_serve)
+    return parser
+
+
+def main(argv=None):
+    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if not argv or argv[0].startswith("-") and argv[0] not in ("-h", "--help"):
+        argv = ["serve", *argv]  # no verb: the cockpit server
+    args = parser.parse_args(argv)
+    try:
+        return args.func(args)
+    except ValueError as exc:  # ScenarioError and the loaders' errors: one clear line per problem
+        for line in str(exc).splitlines():
+            print(f"error: {line}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())
