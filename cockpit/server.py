@@ -37,11 +37,10 @@ from cockpit.session import RUN_FILES, Core, list_runs, resolve_run, scenario_na
 from sim_core import __version__
 from sim_core.dos.mode_control import BUTTONS, ModeError
 from sim_core.executive import FAILURES
+from sim_core.resources import WEB_DIR
 from sim_core.scenario import ScenarioError
 
 log = logging.getLogger("cockpit")
-ROOT = Path(__file__).resolve().parents[1]
-WEB_DIR = ROOT / "web"
 MAX_CONTROL_QUEUE = 2048  # replies/print-out waiting for one client; beyond it the client is dropped
 LOOPBACK = ("127.0.0.1", "localhost", "::1")
 

@@ -49,10 +49,15 @@ def trim_table(vehicle: Vehicle, alpha_deg=None):
     return np.ascontiguousarray(alpha_deg, dtype=float), np.array(trims)
 
 
+def trfcs_path(name="trfcs") -> Path:
+    """The control-law file: assets/NAME.toml for a bare name, a path (from the current folder) for
+    a name ending in .toml."""
+    return Path(name) if name.endswith(".toml") else ASSETS_DIR / f"{name}.toml"
+
+
 def load_trfcs(name="trfcs"):
-    """The control-law design (assets/NAME.toml, or a path ending in .toml) as (analog params dict,
-    schedule, PWM period)."""
-    path = Path(name) if name.endswith(".toml") else ASSETS_DIR / f"{name}.toml"
+    """The control-law design (trfcs_path) as (analog params dict, schedule, PWM period)."""
+    path = trfcs_path(name)
     if not path.is_file():
         raise ValueError(f"control.trfcs: no control-law file {name!r} in assets/")
     doc = tomllib.loads(path.read_text())

@@ -44,8 +44,12 @@ FLUSH_INTERVAL_S = 1.0
 def software_version() -> dict:
     """sim_core.__version__ and, when the code is a git checkout, its commit and whether the
     working tree differs from it."""
-    root = Path(__file__).resolve().parents[1]
+    from sim_core.resources import checkout_root
+
+    root = checkout_root()
     info = {"version": __version__, "git_commit": None, "git_dirty": None}
+    if root is None:  # an installed package: a git repository around site-packages is not this code's
+        return info
     try:
         commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=root, capture_output=True, text=True, timeout=5)
         if commit.returncode == 0:
@@ -63,27 +67,24 @@ def asset_files(scenario) -> dict:
     atmosphere table) with the sha256 of each: the journal names the scenario by its TOML,
     which names these files, so replay can tell when one has changed since the run."""
     from sim_core.digital.atmosphere import ATMOSPHERE_TABLE_PATH
-    from sim_core.scenario import ASSETS_DIR, PROFILES_DIR
+    from sim_core.machine import trfcs_path
+    from sim_core.resources import asset_key
+    from sim_core.scenario import PROFILES_DIR
     from sim_core.vehicle import _resolve as resolve_vehicle
 
     paths = []
     if scenario.vehicle.kind == "file":
         paths.append(resolve_vehicle(scenario.vehicle.file))
     if scenario.model == "hybrid":
-        paths.append(ASSETS_DIR / f"{scenario.control.get('trfcs', 'trfcs')}.toml")
+        paths.append(trfcs_path(scenario.control.get("trfcs", "trfcs")))
     if scenario.profile != "none":
         paths.append(PROFILES_DIR / f"{scenario.profile}.csv")
     if scenario.atmosphere == "us1962":
         paths.append(ATMOSPHERE_TABLE_PATH)
-    root = ASSETS_DIR.parent
     out = {}
     for path in paths:
-        path = Path(path).resolve()
-        try:
-            key = path.relative_to(root).as_posix()
-        except ValueError:
-            key = str(path)
-        out[key] = hashlib.sha256(path.read_bytes()).hexdigest() if path.is_file() else None
+        path = Path(path)
+        out[asset_key(path)] = hashlib.sha256(path.read_bytes()).hexdigest() if path.is_file() else None
     return out
 
 

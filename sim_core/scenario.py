@@ -15,10 +15,8 @@ from typing import Any
 
 from sim_core.digital.earth import EarthModel, earth_model, radius_from_seed_altitude_ft
 from sim_core.dos.timing import DEFAULT_ANALOG_STEP_S, TIME_SCALES, dlt_for_time_scale, ticks_from_seconds
+from sim_core.resources import ASSETS_DIR, PROFILES_DIR, SCENARIOS_DIR  # noqa: F401  (re-exported)
 
-ASSETS_DIR = Path(__file__).resolve().parents[1] / "assets"
-SCENARIOS_DIR = ASSETS_DIR / "scenarios"
-PROFILES_DIR = ASSETS_DIR / "profiles"
 
 _NUMBER = (int, float)
 

@@ -32,6 +32,7 @@ from sim_core.dos.function_generator import (
     fg1,
     fg2,
 )
+from sim_core.resources import VEHICLE_DIR
 from sim_core.units import G0_FPS2
 
 FG1_CN_BETA, FG1_CL_BETA, FG1_CN_DA, FG1_CL_DA = 0, 1, 2, 3
@@ -41,8 +42,6 @@ FG1_KEYS = ("cn_beta_per_rad", "cl_beta_per_rad", "cn_da_per_rad", "cl_da_per_ra
 FG2_KEYS = ("cm", "cl", "cd", "cy_beta_per_rad")
 FG2_P_KEYS = ("delta_e_deg", "mach", "mach", "mach")  # the second variable of each FG2 function
 N_JETS = 6
-
-VEHICLE_DIR = Path(__file__).resolve().parents[1] / "assets" / "vehicles"
 
 
 class UnknownVehicleError(ValueError, FileNotFoundError):

@@ -21,9 +21,9 @@ from typing import NamedTuple
 import numpy as np
 
 from sim_core.jit import kernel
+from sim_core.resources import ATMOSPHERE_TABLE_PATH  # noqa: F401  (re-exported)
 from sim_core.units import FT_PER_M
 
-ATMOSPHERE_TABLE_PATH = Path(__file__).resolve().parents[2] / "assets" / "atmosphere" / "us1962.csv"
 
 # Model ids (the digital section's atmosphere switch).
 ATM_NONE = 0  # vacuum: rho = 0, beta_e = 0

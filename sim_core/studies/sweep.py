@@ -44,11 +44,10 @@ from pathlib import Path
 import numpy as np
 
 from sim_core import variables as C
+from sim_core.resources import SWEEPS_DIR
 from sim_core.scenario import ScenarioError, read_toml, resolve_scenario_path, resolve_toml_path, scenario_from_dict
 from sim_core.units import FT_PER_NM
 
-ASSETS_DIR = Path(__file__).resolve().parents[2] / "assets"
-SWEEPS_DIR = ASSETS_DIR / "sweeps"
 KINDS = ("footprint", "grid", "monte_carlo")
 # the most runs sent to a worker at once: a chunk's 3dof runs fly as one vectorized fan, whose
 # cost per run falls with its width (per run: 0.9 ms at 12 runs, 0.3 ms at 128, 0.2 ms at 512)
