@@ -1,5 +1,4 @@
-#!/usr/bin/env python3
-"""TRFCS re-entry simulator: command line.
+"""TRFCS re-entry simulator: command line (`python run_sim.py` in the checkout, `trfcs-sim` installed).
 
     python run_sim.py                      the real-time cockpit server (same as `serve`)
     python run_sim.py serve [--host 127.0.0.1] [--port 8000] [--viser-port 8080] [--no-browser]
@@ -116,7 +115,7 @@ def _add_serve_args(p):
 
 
 def build_parser():
-    parser = argparse.ArgumentParser(prog="run_sim.py", description=__doc__,
+    parser = argparse.ArgumentParser(description=__doc__,  # prog: run_sim.py or trfcs-sim, as invoked
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = parser.add_subparsers(dest="verb")
     batch = sub.add_parser("batch", help="fly a scenario headless, as fast as possible")

@@ -25,6 +25,17 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
+def interrupt(proc: subprocess.Popen, timeout=30) -> int:
+    """Ctrl-C to a server process (it stops cleanly), killed if it does not within timeout."""
+    proc.send_signal(signal.SIGINT)
+    try:
+        proc.wait(timeout)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        proc.wait()
+    return proc.returncode
+
+
 class ServerProcess:
     def __init__(self, runs_dir, scenario="nominal", viser_port=None, extra=()):
         self.port = free_port()

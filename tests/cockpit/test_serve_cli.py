@@ -6,7 +6,6 @@ say so)."""
 from __future__ import annotations
 
 import re
-import signal
 import subprocess
 import sys
 import threading
@@ -14,7 +13,7 @@ import time
 
 import httpx
 
-from tests.cockpit.helpers import ROOT, free_port
+from tests.cockpit.helpers import ROOT, free_port, interrupt
 
 
 def test_serve_prints_its_addresses_then_ready_once_they_answer(tmp_path):
@@ -53,10 +52,5 @@ def test_serve_prints_its_addresses_then_ready_once_they_answer(tmp_path):
         assert order == sorted(order), lines
         assert httpx.get(instructor.group(1), timeout=5).status_code == 200
     finally:
-        proc.send_signal(signal.SIGINT)
-        try:
-            proc.wait(30)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait()
+        interrupt(proc)
     assert proc.returncode == 0
