@@ -107,7 +107,7 @@ def _add_serve_args(p):
                    help="without the predictor display's background worker (as TRFCS_PREDICTOR=0)")
     p.add_argument("--token", default=None, help="the instructor token (default: generated with secrets)")
     p.add_argument("--scenario", default="nominal", help="scenario name in assets/scenarios/ (nominal)")
-    p.add_argument("--runs-dir", default="runs", help="where live sessions are recorded (runs/)")
+    p.add_argument("--runs-dir", default="runs", help="where live sessions are recorded (runs/ in the current folder)")
     p.add_argument("--no-record", action="store_true", help=argparse.SUPPRESS)
     p.add_argument("--slice-ms", type=float, default=12.5, help="pacing slice in ms of wall time (12.5)")
     p.add_argument("--log-level", default="warning", help="uvicorn log level (warning)")
