@@ -15,83 +15,23 @@ from typing import Any
 
 from sim_core.digital.earth import EarthModel, earth_model, radius_from_seed_altitude_ft
 from sim_core.dos.timing import DEFAULT_ANALOG_STEP_S, TIME_SCALES, dlt_for_time_scale, ticks_from_seconds
+from sim_core.inputs import CONTROL_MODE_NAMES, FAILURES, PILOT_INPUT_RANGES
+from sim_core.schemas import scenario as schema
+from sim_core.schemas.base import given, validate
+from sim_core.schemas.scenario import EVENT_BUTTONS, ScenarioFile
 
 ASSETS_DIR = Path(__file__).resolve().parents[1] / "assets"
 SCENARIOS_DIR = ASSETS_DIR / "scenarios"
 PROFILES_DIR = ASSETS_DIR / "profiles"
-
-_NUMBER = (int, float)
 
 
 class ScenarioError(ValueError):
     """A scenario (or TIC) value that cannot be flown; the message names the key and the reason."""
 
 
-def _number(section, key, value, lo=None, hi=None, lo_open=False):
-    where = f"{section}.{key}"
-    if isinstance(value, bool) or not isinstance(value, _NUMBER):
-        raise ScenarioError(f"{where}: must be a number (got {value!r})")
-    value = float(value)
-    if not math.isfinite(value):
-        raise ScenarioError(f"{where}: must be finite (got {value!r})")
-    if lo is not None and (value <= lo if lo_open else value < lo):
-        raise ScenarioError(f"{where}: must be {'>' if lo_open else '>='} {lo:g} (got {value:g})")
-    if hi is not None and value > hi:
-        raise ScenarioError(f"{where}: must be <= {hi:g} (got {value:g})")
-    return value
-
-
-class _Section:
-    """Reads one TOML table, tracking which keys were used so leftovers can be refused."""
-
-    def __init__(self, name, table, required=True):
-        if table is None:
-            if required:
-                raise ScenarioError(f"[{name}]: section missing")
-            table = {}
-        if not isinstance(table, dict):
-            raise ScenarioError(f"[{name}]: must be a table (got {table!r})")
-        self.name, self.table, self.used = name, table, set()
-
-    def has(self, key):
-        return key in self.table
-
-    def number(self, key, default=None, **bounds):
-        self.used.add(key)
-        if key not in self.table:
-            if default is None:
-                raise ScenarioError(f"{self.name}.{key}: missing")
-            return float(default)
-        return _number(self.name, key, self.table[key], **bounds)
-
-    def string(self, key, choices=None, default=None):
-        self.used.add(key)
-        if key not in self.table:
-            if default is None:
-                raise ScenarioError(f"{self.name}.{key}: missing")
-            return default
-        value = self.table[key]
-        if not isinstance(value, str):
-            raise ScenarioError(f"{self.name}.{key}: must be a string (got {value!r})")
-        if choices is not None and value not in choices:
-            raise ScenarioError(f"{self.name}.{key}: must be one of {', '.join(choices)} (got {value!r})")
-        return value
-
-    def boolean(self, key, default):
-        self.used.add(key)
-        value = self.table.get(key, default)
-        if not isinstance(value, bool):
-            raise ScenarioError(f"{self.name}.{key}: must be true or false (got {value!r})")
-        return value
-
-    def raw(self, key, default=None):
-        self.used.add(key)
-        return self.table.get(key, default)
-
-    def done(self):
-        extra = sorted(set(self.table) - self.used)
-        if extra:
-            raise ScenarioError(f"{self.name}.{extra[0]}: unknown key")
+def _or(value, default):
+    """A key's value, or its default when the file did not give it (None from the schema)."""
+    return default if value is None else value
 
 
 @dataclass(frozen=True)
@@ -186,40 +126,16 @@ def validate_initial(values: dict, earth: EarthModel, section="initial") -> Init
 
     Every field is checked and every problem reported, one line each, in a single ScenarioError.
     """
+    initial, errors = validate(schema.Initial, values, prefix=section)
+    if errors:
+        raise ScenarioError("\n".join(errors))
+    return _initial_conditions(initial, earth, section)
+
+
+def _initial_conditions(initial: schema.Initial, earth: EarthModel, section: str) -> InitialConditions:
+    """The checks of [initial] that take several keys: Euler angles all or none, below escape."""
     errors = []
-    fields: dict[str, float] = {}
-    bounds = {
-        "altitude_ft": dict(lo=0.0, hi=5.0e6),
-        "latitude_deg": dict(lo=-89.0, hi=89.0),  # the local-horizontal equations are singular at the poles
-        "longitude_deg": dict(lo=-360.0, hi=360.0),
-        "velocity_fps": dict(lo=0.0, hi=1.0e5),
-        "flight_path_deg": dict(lo=-90.0, hi=90.0),
-        "heading_deg": dict(lo=-360.0, hi=360.0),
-        "alpha_deg": dict(lo=-180.0, hi=180.0),
-        "beta_deg": dict(lo=-90.0, hi=90.0),
-        "bank_deg": dict(lo=-180.0, hi=180.0),
-        "p_dps": dict(lo=-3600.0, hi=3600.0),
-        "q_dps": dict(lo=-3600.0, hi=3600.0),
-        "r_dps": dict(lo=-3600.0, hi=3600.0),
-        "theta_deg": dict(lo=-90.0, hi=90.0),
-        "phi_deg": dict(lo=-180.0, hi=180.0),
-        "psi_deg": dict(lo=-360.0, hi=360.0),
-    }
-    required = ("altitude_ft", "latitude_deg", "longitude_deg", "velocity_fps", "flight_path_deg", "heading_deg")
-    if not isinstance(values, dict):
-        raise ScenarioError(f"[{section}]: must be a table of initial conditions")
-    for key in values:
-        if key not in bounds:
-            errors.append(f"{section}.{key}: unknown key")
-    for key, b in bounds.items():
-        if key not in values:
-            if key in required:
-                errors.append(f"{section}.{key}: missing")
-            continue
-        try:
-            fields[key] = _number(section, key, values[key], **b)
-        except ScenarioError as exc:
-            errors.append(str(exc))
+    fields = given(initial)
     euler = [k for k in ("theta_deg", "phi_deg", "psi_deg") if k in fields]
     if euler and len(euler) != 3:
         errors.append(f"{section}: give all of theta_deg, phi_deg, psi_deg or none")
@@ -244,10 +160,11 @@ def validate_initial(values: dict, earth: EarthModel, section="initial") -> Init
     return ic
 
 
-EVENT_BUTTONS = ("IC", "TYTI", "OP", "TS", "HOLD", "DUMP", "TRA", "DA_TEST")
-EVENT_INPUTS = {"tdot_cmd_R_s": (-50.0, 50.0), "bank_trim_deg": (-90.0, 90.0)}
-EVENT_FAILURES = ("guidance_frozen", "guidance_wild", "nose_sensor", "jet_stuck_on", "jet_failed_off", "elevator_stuck")
-EVENT_CONTROLS = ("manual", "auto", "fixed")
+# the scriptable operator inputs, by the names the scenario keys use (listed in sim_core.inputs)
+EVENT_INPUTS = PILOT_INPUT_RANGES
+EVENT_FAILURES = FAILURES
+EVENT_CONTROLS = CONTROL_MODE_NAMES
+_EVENT_ACTIONS = ("button", "input", "failure", "control")
 
 
 def parse_events(events, tf_s: float, model: str) -> tuple:
@@ -265,68 +182,54 @@ def parse_events(events, tf_s: float, model: str) -> tuple:
     if not isinstance(events, list):
         raise ScenarioError("[[events]]: must be an array of tables")
     out = []
-    for i, ev in enumerate(events):
+    for i, raw in enumerate(events):
         where = f"events[{i}]"
-        if not isinstance(ev, dict):
-            raise ScenarioError(f"{where}: must be a table (got {ev!r})")
-        if "t_s" not in ev:
-            raise ScenarioError(f"{where}.t_s: missing")
-        t_s = _number(where, "t_s", ev["t_s"], lo=0.0, hi=tf_s)
-        actions = [k for k in ("button", "input", "failure", "control") if k in ev]
-        if not actions and "hold_s" in ev:
+        ev, errors = validate(schema.Event, raw, prefix=where)
+        if errors:
+            raise ScenarioError(errors[0])
+        keys = given(ev)
+        if ev.t_s > tf_s:
+            raise ScenarioError(f"{where}.t_s: must be <= {tf_s:g} (got {ev.t_s:g})")
+        actions = [k for k in _EVENT_ACTIONS if k in keys]
+        if not actions and "hold_s" in keys:
             actions = ["hold_s"]
         if len(actions) != 1:
             raise ScenarioError(f"{where}: give exactly one of button, input, failure, control, hold_s "
                                 f"(got {', '.join(actions) or 'none'})")
         kind = actions[0]
         allowed = {"t_s", kind}
-        e = {"kind": "button" if kind == "hold_s" else kind, "t_s": t_s, "index": i}
+        e = {"kind": "button" if kind == "hold_s" else kind, "t_s": ev.t_s, "index": i}
         if kind in ("button", "hold_s"):
-            button = ev.get("button", "HOLD")
-            if not isinstance(button, str) or button not in EVENT_BUTTONS:
-                raise ScenarioError(f"{where}.button: must be one of {', '.join(EVENT_BUTTONS)} (got {button!r})")
-            e["button"] = button
-            if "hold_s" in ev:
+            e["button"] = button = _or(ev.button, "HOLD")
+            if "hold_s" in keys:
                 allowed.add("hold_s")
                 if button != "HOLD":
                     raise ScenarioError(f"{where}.hold_s: goes with button = \"HOLD\" only")
-                e["hold_s"] = _number(where, "hold_s", ev["hold_s"], lo=0.0, hi=1.0e6)
+                e["hold_s"] = ev.hold_s
         elif kind == "input":
             allowed.add("value")
-            name = ev["input"]
-            if not isinstance(name, str) or name not in EVENT_INPUTS:
-                raise ScenarioError(f"{where}.input: must be one of {', '.join(EVENT_INPUTS)} (got {name!r})")
-            if "value" not in ev:
+            if ev.value is None:
                 raise ScenarioError(f"{where}.value: missing")
-            lo, hi = EVENT_INPUTS[name]
-            e["name"], e["value"] = name, _number(where, "value", ev["value"], lo=lo, hi=hi)
+            lo, hi = EVENT_INPUTS[ev.input]
+            if not lo <= ev.value <= hi:
+                raise ScenarioError(f"{where}.value: must be within {lo:g}..{hi:g} for {ev.input} (got {ev.value:g})")
+            e["name"], e["value"] = ev.input, ev.value
         elif kind == "failure":
             allowed |= {"jet", "clear"}
-            name = ev["failure"]
-            if not isinstance(name, str) or name not in EVENT_FAILURES:
-                raise ScenarioError(f"{where}.failure: must be one of {', '.join(EVENT_FAILURES)} (got {name!r})")
-            clear = ev.get("clear", False)
-            if not isinstance(clear, bool):
-                raise ScenarioError(f"{where}.clear: must be true or false (got {clear!r})")
-            e["failure"], e["clear"] = name, clear
-            if name.startswith("jet_"):
-                jet = ev.get("jet")
-                if jet is None and not clear:
+            clear = _or(ev.clear, False)
+            e["failure"], e["clear"] = ev.failure, clear
+            if ev.failure.startswith("jet_"):
+                if ev.jet is None and not clear:
                     raise ScenarioError(f"{where}.jet: missing (the jet number 1..6)")
-                if jet is not None:
-                    if isinstance(jet, bool) or not isinstance(jet, int) or not 1 <= jet <= 6:
-                        raise ScenarioError(f"{where}.jet: must be a jet number 1..6 (got {jet!r})")
-                    e["jet"] = jet
-            elif "jet" in ev:
+                if ev.jet is not None:
+                    e["jet"] = ev.jet
+            elif ev.jet is not None:
                 raise ScenarioError(f"{where}.jet: only the jet failures take a jet number")
         else:
-            value = ev["control"]
-            if not isinstance(value, str) or value not in EVENT_CONTROLS:
-                raise ScenarioError(f"{where}.control: must be one of {', '.join(EVENT_CONTROLS)} (got {value!r})")
-            e["value"] = value
-        extra = sorted(set(ev) - allowed)
+            e["value"] = ev.control
+        extra = sorted(set(keys) - allowed)
         if extra:
-            raise ScenarioError(f"{where}.{extra[0]}: unknown key")
+            raise ScenarioError(f"{where}.{extra[0]}: does not go with {kind}")
         if model == "3dof" and e["kind"] != "button":
             raise ScenarioError(f"{where}.{kind}: the 3dof model has no analog section (no pilot, no TRFCS)")
         out.append(e)
@@ -344,88 +247,79 @@ def parse_events(events, tf_s: float, model: str) -> tuple:
     return tuple(out)
 
 
-def scenario_from_dict(doc: dict[str, Any], name="scenario") -> Scenario:
-    if not isinstance(doc, dict):
-        raise ScenarioError("scenario: must be a TOML table")
-    known = {"title", "initial", "target", "earth", "atmosphere", "vehicle", "run", "guidance", "dispersion",
-             "control", "events"}
-    for key in doc:
-        if key not in known:
-            raise ScenarioError(f"[{key}]: unknown section")
-
-    earth_sec = _Section("earth", doc.get("earth"), required=False)
-    model = earth_sec.string("model", default="oblate_rotating",
-                             choices=("oblate_rotating", "spherical_rotating", "spherical_nonrotating"))
-    overrides = {}
-    for key, lo in (("gm_ft3_s2", 0.0), ("j2", None), ("j", None), ("re_ft", 0.0), ("e2", None), ("omega_rad_s", None)):
-        if earth_sec.has(key):
-            overrides[key] = earth_sec.number(key, lo=lo, lo_open=lo is not None)
-    earth_sec.done()
-    if "e2" in overrides and not 0.0 <= overrides["e2"] < 1.0:
-        raise ScenarioError(f"earth.e2: must be in [0, 1) (got {overrides['e2']:g})")
-    earth = earth_model(model, **overrides)
-
-    initial = validate_initial(doc.get("initial"), earth) if "initial" in doc else None
-    if initial is None:
-        raise ScenarioError("[initial]: section missing")
-
-    target = _Section("target", doc.get("target"), required=False)
-    tgt_lat = target.number("latitude_deg", default=initial.latitude_deg, lo=-90.0, hi=90.0)
-    tgt_lon = target.number("longitude_deg", default=initial.longitude_deg, lo=-360.0, hi=360.0)
-    target.done()
-
-    atm = _Section("atmosphere", doc.get("atmosphere"), required=False)
-    atm_model = atm.string("model", choices=("us1962", "exponential", "none"), default="us1962")
-    rho0 = atm.number("rho0_slug_ft3", default=0.002378, lo=0.0, lo_open=True)
-    h_scale = atm.number("scale_height_ft", default=23800.0, lo=0.0, lo_open=True)
-    atm.done()
-
-    veh = _Section("vehicle", doc.get("vehicle"))
-    if veh.has("file"):
-        vehicle = VehicleChoice(kind="file", file=veh.string("file"))
-    elif veh.has("aero") and veh.raw("aero") is False:
-        vehicle = VehicleChoice(kind="vacuum", mass_slug=veh.number("mass_slug", default=1.0, lo=0.0, lo_open=True))
-    elif veh.has("cd") or veh.has("mass_slug"):
+def _vehicle_choice(veh: schema.Vehicle) -> VehicleChoice:
+    """[vehicle]: a file, a vacuum body (aero = false) or a sphere; keys of another kind refused."""
+    keys = set(given(veh))
+    if veh.file is not None:
+        vehicle, used = VehicleChoice(kind="file", file=veh.file), {"file", "aero"}
+    elif veh.aero is False:
+        vehicle, used = VehicleChoice(kind="vacuum", mass_slug=_or(veh.mass_slug, 1.0)), {"aero", "mass_slug"}
+    elif veh.cd is not None or veh.mass_slug is not None:
+        for key in ("mass_slug", "area_ft2", "cd"):
+            if getattr(veh, key) is None:
+                raise ScenarioError(f"vehicle.{key}: missing")
+        inertias = ("ixx_slug_ft2", "iyy_slug_ft2", "izz_slug_ft2")
         vehicle = VehicleChoice(
-            kind="sphere",
-            mass_slug=veh.number("mass_slug", lo=0.0, lo_open=True),
-            area_ft2=veh.number("area_ft2", lo=0.0, lo_open=True),
-            cd=veh.number("cd", lo=0.0),
-            inertia_slug_ft2=veh.number("inertia_slug_ft2", default=1.0, lo=0.0, lo_open=True),
-            **{k: veh.number(k, lo=0.0, lo_open=True) for k in ("ixx_slug_ft2", "iyy_slug_ft2", "izz_slug_ft2")
-               if veh.has(k)},
+            kind="sphere", mass_slug=veh.mass_slug, area_ft2=veh.area_ft2, cd=veh.cd,
+            inertia_slug_ft2=_or(veh.inertia_slug_ft2, 1.0),
+            **{k: getattr(veh, k) for k in inertias if getattr(veh, k) is not None},
         )
+        used = {"aero", "mass_slug", "area_ft2", "cd", "inertia_slug_ft2", *inertias}
     else:
         raise ScenarioError("vehicle: give file = \"NAME\", a sphere (mass_slug, area_ft2, cd) or aero = false")
-    if veh.has("aero"):
-        aero = veh.raw("aero")
-        if not isinstance(aero, bool):
-            raise ScenarioError(f"vehicle.aero: must be true or false (got {aero!r})")
-    veh.done()
+    extra = sorted(keys - used)
+    if extra:
+        raise ScenarioError(f"vehicle.{extra[0]}: does not go with a {vehicle.kind} vehicle")
     if vehicle.kind == "file":
         # resolve exactly as load_vehicle will, so a name that passes here also loads
         from sim_core.vehicle import _resolve as resolve_vehicle_path
         if not resolve_vehicle_path(vehicle.file).is_file():
             raise ScenarioError(f"vehicle.file: unknown vehicle file {vehicle.file!r} (not in assets/vehicles/)")
+    return vehicle
 
-    run = _Section("run", doc.get("run"))
-    time_scale = run.number("time_scale", default=20)
+
+def scenario_from_dict(doc: dict[str, Any], name="scenario") -> Scenario:
+    """Check the document against the scenario schema (every problem one line), then what takes
+    several keys, and build the Scenario."""
+    if not isinstance(doc, dict):
+        raise ScenarioError("scenario: must be a TOML table")
+    f, errors = validate(ScenarioFile, doc, section_form=True)
+    if errors:
+        raise ScenarioError("\n".join(errors))
+    empty = schema.Target()  # an absent optional table: every key at its default
+
+    earth_sec = f.earth or schema.Earth()
+    overrides = {k: v for k, v in given(earth_sec).items() if k != "model"}
+    earth = earth_model(_or(earth_sec.model, "oblate_rotating"), **overrides)
+
+    initial = _initial_conditions(f.initial, earth, "initial")
+
+    target = f.target or empty
+    tgt_lat = _or(target.latitude_deg, initial.latitude_deg)
+    tgt_lon = _or(target.longitude_deg, initial.longitude_deg)
+
+    atm = f.atmosphere or schema.Atmosphere()
+    atm_model = _or(atm.model, "us1962")
+    rho0 = _or(atm.rho0_slug_ft3, 0.002378)
+    h_scale = _or(atm.scale_height_ft, 23800.0)
+
+    vehicle = _vehicle_choice(f.vehicle)
+
+    run = f.run
+    time_scale = _or(run.time_scale, 20)
     if time_scale not in TIME_SCALES:
         raise ScenarioError(f"run.time_scale: must be 1 or 20 (got {time_scale:g})")
     time_scale = int(time_scale)
-    dlt_s = run.number("dlt_s", default=dlt_for_time_scale(time_scale), lo=0.0, lo_open=True, hi=10.0)
-    tf_s = run.number("tf_s", lo=0.0, lo_open=True, hi=1.0e6)
-    stop_alt = run.number("stop_altitude_ft", default=0.0, lo=-1.0e5)
-    stop_vel = run.number("stop_velocity_fps", default=0.0, lo=0.0)
-    dump = run.number("dump_interval_s", default=0.0, lo=0.0)
-    model = run.string("model", choices=("hybrid", "3dof"), default="hybrid" if vehicle.kind == "file" else "3dof")
-    fidelity = run.string("fidelity", choices=("1965", "ideal"), default="1965")
-    howe = run.boolean("howe_compensation", False)
-    analog_step_s = run.number("analog_step_s", default=DEFAULT_ANALOG_STEP_S, lo=0.0, lo_open=True, hi=0.01)
-    converter_bits = run.number("converter_bits", default=14, lo=0, hi=52)
-    run.done()
-    if converter_bits != int(converter_bits):
-        raise ScenarioError(f"run.converter_bits: must be a whole number (got {converter_bits:g})")
+    dlt_s = float(_or(run.dlt_s, dlt_for_time_scale(time_scale)))
+    tf_s = run.tf_s
+    stop_alt = _or(run.stop_altitude_ft, 0.0)
+    stop_vel = _or(run.stop_velocity_fps, 0.0)
+    dump = _or(run.dump_interval_s, 0.0)
+    model = _or(run.model, "hybrid" if vehicle.kind == "file" else "3dof")
+    fidelity = _or(run.fidelity, "1965")
+    howe = _or(run.howe_compensation, False)
+    analog_step_s = float(_or(run.analog_step_s, DEFAULT_ANALOG_STEP_S))
+    converter_bits = _or(run.converter_bits, 14)
     try:
         analog_ticks = ticks_from_seconds(analog_step_s, "run.analog_step_s")
         if analog_ticks == 0 or ticks_from_seconds(dlt_s, "run.dlt_s") % analog_ticks:
@@ -437,31 +331,27 @@ def scenario_from_dict(doc: dict[str, Any], name="scenario") -> Scenario:
     except ValueError as exc:
         raise ScenarioError(str(exc)) from None
 
-    guidance = _Section("guidance", doc.get("guidance"), required=False)
-    profile = guidance.string("profile", default="none")
-    guidance.done()
+    profile = _or((f.guidance or schema.Guidance()).profile, "none")
     if profile != "none" and not (PROFILES_DIR / f"{profile}.csv").is_file():
         raise ScenarioError(f"guidance.profile: no profile {profile!r} in {PROFILES_DIR}")
 
-    disp = _Section("dispersion", doc.get("dispersion"), required=False)
-    density_scale = disp.number("density_scale", default=1.0, lo=0.0, lo_open=True, hi=10.0)
-    cl_scale = disp.number("cl_scale", default=1.0, lo=0.0, hi=10.0)
-    cd_scale = disp.number("cd_scale", default=1.0, lo=0.0, hi=10.0)
-    tdot_bias = disp.number("tdot_sensor_bias_R_s", default=0.0, lo=-20.0, hi=20.0)
-    disp.done()
+    disp = f.dispersion or schema.Dispersion()
+    density_scale = _or(disp.density_scale, 1.0)
+    cl_scale = _or(disp.cl_scale, 1.0)
+    cd_scale = _or(disp.cd_scale, 1.0)
+    tdot_bias = _or(disp.tdot_sensor_bias_R_s, 0.0)
 
-    ctl = _Section("control", doc.get("control"), required=False)
+    ctl = f.control or schema.Control()
     control = {
-        "mode": ctl.string("mode", choices=("auto", "manual", "fixed"), default="auto"),
-        "alpha_deg": ctl.number("alpha_deg", default=initial.alpha_deg, lo=-180.0, hi=180.0),
-        "bank_deg": ctl.number("bank_deg", default=initial.bank_deg, lo=-180.0, hi=180.0),
-        "tdot_cmd_R_s": ctl.number("tdot_cmd_R_s", default=0.0, lo=-50.0, hi=50.0),
-        "bank_trim_deg": ctl.number("bank_trim_deg", default=0.0, lo=-90.0, hi=90.0),
-        "trfcs": ctl.string("trfcs", default="trfcs"),
-        "guidance": ctl.boolean("guidance", True),  # false: the guidance loops open (profile tool)
+        "mode": _or(ctl.mode, "auto"),
+        "alpha_deg": _or(ctl.alpha_deg, initial.alpha_deg),
+        "bank_deg": _or(ctl.bank_deg, initial.bank_deg),
+        "tdot_cmd_R_s": _or(ctl.tdot_cmd_R_s, 0.0),
+        "bank_trim_deg": _or(ctl.bank_trim_deg, 0.0),
+        "trfcs": _or(ctl.trfcs, "trfcs"),
+        "guidance": _or(ctl.guidance, True),  # false: the guidance loops open (profile tool)
     }
-    ctl.done()
-    if model == "3dof" and "control" in doc and control["mode"] != "fixed":
+    if model == "3dof" and f.control is not None and control["mode"] != "fixed":
         raise ScenarioError("control.mode: the 3dof model holds the attitude; use mode = \"fixed\" or run.model = \"hybrid\"")
     if model == "3dof" and tdot_bias != 0.0:
         raise ScenarioError("dispersion.tdot_sensor_bias_R_s: the 3dof model has no temperature sensor "
@@ -469,7 +359,7 @@ def scenario_from_dict(doc: dict[str, Any], name="scenario") -> Scenario:
     events = parse_events(doc.get("events", []), tf_s=tf_s, model=model)
 
     return Scenario(
-        name=str(doc.get("title", name)),
+        name=str(_or(f.title, name)),
         initial=initial,
         target_lat_deg=tgt_lat,
         target_lon_deg=tgt_lon,

@@ -1,0 +1,145 @@
+"""What every file schema shares: the model configuration (unknown keys refused, finite
+numbers, no coercion of strings or booleans into numbers), the number types with their units and
+ranges, and the translation of pydantic's errors into the project's one-line messages
+("KEY.PATH: reason", the form the hand-written validators used)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
+
+# strict: a TOML string or boolean is never read as a number (pydantic's lax mode would turn
+# "1.5" into 1.5 and true into 1); an integer is a number
+CONFIG = ConfigDict(extra="forbid", strict=True, allow_inf_nan=False, frozen=True)
+
+
+class FileModel(BaseModel):
+    """A table of a file: its keys are the fields; any other key is refused."""
+
+    model_config = CONFIG
+
+
+def number(*, ge=None, gt=None, le=None, lt=None, description=None, default=None):
+    """A finite number (int or float in TOML) within the given bounds; absent: ``default``
+    (None: "not given", the loader decides)."""
+    return Field(default=default, ge=ge, gt=gt, le=le, lt=lt, description=description)
+
+
+def required(*, ge=None, gt=None, le=None, lt=None, description=None):
+    """A number (or any field) the file must give."""
+    return Field(..., ge=ge, gt=gt, le=le, lt=lt, description=description)
+
+# the names pydantic gives the branches of a tagged union (Tag); not keys of the file
+UNION_TAGS = {"list", "range"}
+
+
+def key_path(loc) -> str:
+    """("events", 0, "t_s") -> "events[0].t_s"; a key with a dot in it is quoted."""
+    out = ""
+    for part in loc:
+        if isinstance(part, int):
+            out += f"[{part}]"
+            continue
+        if part in UNION_TAGS:
+            continue
+        text = f'"{part}"' if "." in part else part
+        out += f".{text}" if out else text
+    return out
+
+
+def _bound(value) -> str:
+    return f"{value:g}" if isinstance(value, (int, float)) else str(value)
+
+
+def _got(value) -> str:
+    if isinstance(value, dict):
+        return "a table"
+    if isinstance(value, list):
+        return f"a list of {len(value)}"
+    if isinstance(value, float):
+        return f"{value:g}"
+    return repr(value)
+
+
+def reason(error: dict) -> str:
+    """One pydantic error as today's reason text."""
+    kind, ctx, value = error["type"], error.get("ctx") or {}, error.get("input")
+    if kind == "missing":
+        return "missing"
+    if kind == "extra_forbidden":
+        return "unknown key"
+    if kind in ("float_type", "int_type", "float_parsing", "int_parsing"):
+        what = "a whole number" if kind.startswith("int") else "a number"
+        return f"must be {what} (got {_got(value)})"
+    if kind == "int_from_float":
+        return f"must be a whole number (got {_got(value)})"
+    if kind == "finite_number":
+        return f"must be finite (got {_got(value)})"
+    if kind == "string_type":
+        return f"must be a string (got {_got(value)})"
+    if kind == "bool_type":
+        return f"must be true or false (got {_got(value)})"
+    if kind in ("model_type", "dict_type", "model_attributes_type"):
+        return f"must be a table (got {_got(value)})"
+    if kind == "list_type":
+        return f"must be a list (got {_got(value)})"
+    if kind == "literal_error":
+        return f"must be one of {ctx.get('expected', '').replace(chr(39) + ' or ', chr(39) + ', ')} (got {_got(value)})"
+    if kind == "greater_than_equal":
+        return f"must be >= {_bound(ctx['ge'])} (got {_got(value)})"
+    if kind == "greater_than":
+        if ctx["gt"] == 0:
+            return f"must be positive (got {_got(value)})"
+        return f"must be > {_bound(ctx['gt'])} (got {_got(value)})"
+    if kind == "less_than_equal":
+        return f"must be <= {_bound(ctx['le'])} (got {_got(value)})"
+    if kind == "less_than":
+        return f"must be < {_bound(ctx['lt'])} (got {_got(value)})"
+    if kind == "multiple_of":
+        return f"must be a whole number (got {_got(value)})" if ctx.get("multiple_of") == 1 else error["msg"]
+    if kind in ("too_short", "too_long"):
+        lo, hi, n = ctx.get("min_length"), ctx.get("max_length"), ctx.get("actual_length")
+        if lo is not None and lo == hi:
+            return f"expected {lo} items, got {n}"
+        return f"expected at least {lo} items, got {n}" if kind == "too_short" else f"expected at most {hi} items, got {n}"
+    if kind in ("value_error", "assertion_error"):
+        msg = error["msg"]
+        for prefix in ("Value error, ", "Assertion failed, "):
+            if msg.startswith(prefix):
+                msg = msg[len(prefix):]
+        return msg
+    return error["msg"]
+
+
+def problems(exc: ValidationError, prefix: str = "", section_form: bool = False) -> list[str]:
+    """Every error of a validation as "KEY.PATH: reason" lines, in the file's order.
+    ``prefix``: prepended to every key path (a TIC's "tic"); ``section_form``: the top-level
+    tables of a scenario are named "[NAME]" when the table itself is the problem."""
+    out = []
+    for e in exc.errors(include_url=False):
+        loc = tuple(e["loc"])
+        path = key_path(loc)
+        if prefix:
+            path = f"{prefix}.{path}" if path else prefix
+        text = reason(e)
+        if section_form and len(loc) == 1 and e["type"] in ("missing", "extra_forbidden"):
+            text = "section missing" if e["type"] == "missing" else "unknown section"
+            path = f"[{path}]"
+        elif section_form and len(loc) == 1 and e["type"] in ("model_type", "dict_type", "list_type"):
+            path = f"[{path}]"
+        out.append(f"{path}: {text}" if path else text)
+    return out
+
+
+def validate(model: type[BaseModel], doc: Any, prefix: str = "", section_form: bool = False):
+    """(instance, []) or (None, problem lines)."""
+    try:
+        return model.model_validate(doc), []
+    except ValidationError as exc:
+        return None, problems(exc, prefix=prefix, section_form=section_form)
+
+
+def given(instance: BaseModel) -> dict:
+    """The keys a table gave (not the defaults): the fields the file set, with their values."""
+    return {k: getattr(instance, k) for k in instance.model_fields_set}
