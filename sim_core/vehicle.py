@@ -32,15 +32,20 @@ from sim_core.dos.function_generator import (
     fg1,
     fg2,
 )
+from sim_core.schemas.base import validate
+from sim_core.schemas.vehicle import FG1_KEYS, FG2_KEYS, FG2_P_KEYS, N_JETS, VehicleFile
 from sim_core.units import G0_FPS2
 
 FG1_CN_BETA, FG1_CL_BETA, FG1_CN_DA, FG1_CL_DA = 0, 1, 2, 3
 FG2_CM, FG2_CL, FG2_CD, FG2_CY_BETA = 0, 1, 2, 3
 
-FG1_KEYS = ("cn_beta_per_rad", "cl_beta_per_rad", "cn_da_per_rad", "cl_da_per_rad")
-FG2_KEYS = ("cm", "cl", "cd", "cy_beta_per_rad")
-FG2_P_KEYS = ("delta_e_deg", "mach", "mach", "mach")  # the second variable of each FG2 function
-N_JETS = 6
+_MASS_KEYS = ("mass_slug", "ixx_slug_ft2", "iyy_slug_ft2", "izz_slug_ft2")
+_GEOMETRY_KEYS = ("s_ft2", "b_ft", "c_ft", "nose_radius_ft")
+_SURFACE_KEYS = (
+    "de_min_deg", "de_max_deg", "da_max_deg", "dr_max_deg",
+    "de_rate_max_deg_s", "da_rate_max_deg_s", "dr_rate_max_deg_s",
+)
+_RUDDER_KEYS = ("cl_dr_per_rad", "cn_dr_per_rad")
 
 VEHICLE_DIR = Path(__file__).resolve().parents[1] / "assets" / "vehicles"
 
@@ -112,87 +117,17 @@ class Vehicle:
 # Loader
 # ------------------------------------------------------------------------------------------------
 
-_TOP_KEYS = {"name", "description", "mass", "geometry", "surfaces", "rudder", "fg1", "fg2", "jets"}
-_MASS_KEYS = ("mass_slug", "ixx_slug_ft2", "iyy_slug_ft2", "izz_slug_ft2")
-_GEOMETRY_KEYS = ("s_ft2", "b_ft", "c_ft", "nose_radius_ft")
-_SURFACE_KEYS = (
-    "de_min_deg", "de_max_deg", "da_max_deg", "dr_max_deg",
-    "de_rate_max_deg_s", "da_rate_max_deg_s", "dr_rate_max_deg_s",
-)
-_RUDDER_KEYS = ("cl_dr_per_rad", "cn_dr_per_rad")
-_JETS_KEYS = ("isp_s", "propellant_slug", "min_pulse_s")
-_JET_KEYS = ("thrust_lbf", "position_ft", "direction")
+def _fail(source: str, key: str, reason: str):
+    raise ValueError(f"vehicle file {source}: {key}: {reason}")
 
 
-class _Reader:
-    """Typed access to the parsed TOML; every failure is one line naming file and key."""
-
-    def __init__(self, source: str):
-        self.source = source
-
-    def fail(self, key: str, reason: str):
-        raise ValueError(f"vehicle file {self.source}: {key}: {reason}")
-
-    def table(self, parent: dict, key: str, path: str, allowed=None) -> dict:
-        value = self.get(parent, key, path)
-        if not isinstance(value, dict):
-            self.fail(path, f"expected a table, got {type(value).__name__}")
-        if allowed is not None:
-            extra = sorted(set(value) - set(allowed))
-            if extra:  # a misspelt key would otherwise be silently ignored
-                self.fail(f"{path}.{extra[0]}", "unknown key")
-        return value
-
-    def get(self, parent: dict, key: str, path: str):
-        if key not in parent:
-            self.fail(path, "missing key")
-        return parent[key]
-
-    def number(self, parent: dict, key: str, path: str) -> float:
-        value = self.get(parent, key, path)
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            self.fail(path, f"expected a number, got {type(value).__name__}")
-        if not math.isfinite(value):
-            self.fail(path, "must be finite")
-        return float(value)
-
-    def positive(self, parent: dict, key: str, path: str) -> float:
-        value = self.number(parent, key, path)
-        if value <= 0.0:
-            self.fail(path, f"must be positive, got {value:g}")
-        return value
-
-    def non_negative(self, parent: dict, key: str, path: str) -> float:
-        value = self.number(parent, key, path)
-        if value < 0.0:
-            self.fail(path, f"must not be negative, got {value:g}")
-        return value
-
-    def string(self, parent: dict, key: str, path: str) -> str:
-        value = self.get(parent, key, path)
-        if not isinstance(value, str):
-            self.fail(path, f"expected a string, got {type(value).__name__}")
-        return value
-
-    def vector(self, value, path: str, length: int, what: str = "points") -> np.ndarray:
-        if not isinstance(value, list):
-            self.fail(path, f"expected a list of {length} numbers, got {type(value).__name__}")
-        if len(value) != length:
-            self.fail(path, f"expected {length} {what}, got {len(value)}")
-        for i, v in enumerate(value):
-            if isinstance(v, bool) or not isinstance(v, (int, float)):
-                self.fail(f"{path}[{i}]", f"expected a number, got {type(v).__name__}")
-            if not math.isfinite(v):
-                self.fail(f"{path}[{i}]", "must be finite")
-        return np.array(value, dtype=np.float64)
-
-    def breakpoints(self, parent: dict, key: str, path: str, length: int, what: str) -> np.ndarray:
-        xs = self.vector(self.get(parent, key, path), path, length, what)
-        try:
-            check_curve_breakpoints(path, xs)
-        except ValueError:
-            self.fail(path, "breakpoints must be strictly increasing")
-        return xs
+def _breakpoints(source: str, key: str, xs) -> np.ndarray:
+    xs = np.array(xs, dtype=np.float64)
+    try:
+        check_curve_breakpoints(key, xs)
+    except ValueError:
+        _fail(source, key, "breakpoints must be strictly increasing")
+    return xs
 
 
 def _resolve(name_or_path) -> Path:
@@ -206,86 +141,63 @@ def load_vehicle(name_or_path) -> Vehicle:
     path = _resolve(name_or_path)
     if not path.is_file():
         raise UnknownVehicleError(f"unknown vehicle file {path}")
-    r = _Reader(str(path))
+    source = str(path)
     try:
         with path.open("rb") as f:
             doc = tomllib.load(f)
     except tomllib.TOMLDecodeError as exc:
         raise ValueError(f"vehicle file {path}: invalid TOML: {exc}") from None
+    f, errors = validate(VehicleFile, doc)
+    if errors:
+        raise ValueError("\n".join(f"vehicle file {source}: {line}" for line in errors))
+    name = f.name
+    description = f.description if f.description is not None else ""
+    m = {k: getattr(f.mass, k) for k in _MASS_KEYS}
+    g = {k: getattr(f.geometry, k) for k in _GEOMETRY_KEYS}
+    rud = {k: getattr(f.rudder, k) for k in _RUDDER_KEYS}
 
-    extra = sorted(set(doc) - _TOP_KEYS)
-    if extra:
-        r.fail(extra[0], "unknown key")
-    name = r.string(doc, "name", "name")
-    description = r.string(doc, "description", "description") if "description" in doc else ""
-
-    mass = r.table(doc, "mass", "mass", _MASS_KEYS)
-    m = {k: r.positive(mass, k, f"mass.{k}") for k in _MASS_KEYS}
-    geometry = r.table(doc, "geometry", "geometry", _GEOMETRY_KEYS + ("sensor_notes",))
-    g = {k: r.positive(geometry, k, f"geometry.{k}") for k in _GEOMETRY_KEYS}
-
-    rudder = r.table(doc, "rudder", "rudder", _RUDDER_KEYS)
-    rud = {k: r.number(rudder, k, f"rudder.{k}") for k in _RUDDER_KEYS}
-
-    fg1_tables = r.table(doc, "fg1", "fg1", FG1_KEYS)
     fg1_x = np.empty((4, POINTS_PER_CURVE))
     fg1_y = np.empty((4, POINTS_PER_CURVE))
     for i, key in enumerate(FG1_KEYS):
-        t = r.table(fg1_tables, key, f"fg1.{key}", ("alpha_deg", "values"))
-        fg1_x[i] = r.breakpoints(t, "alpha_deg", f"fg1.{key}.alpha_deg", POINTS_PER_CURVE, "points")
-        fg1_y[i] = r.vector(r.get(t, "values", f"fg1.{key}.values"), f"fg1.{key}.values", POINTS_PER_CURVE)
+        t = getattr(f.fg1, key)
+        fg1_x[i] = _breakpoints(source, f"fg1.{key}.alpha_deg", t.alpha_deg)
+        fg1_y[i] = np.array(t.values, dtype=np.float64)
 
-    fg2_tables = r.table(doc, "fg2", "fg2", FG2_KEYS)
     n_curves = CURVES_PER_TWO_VARIABLE_FUNCTION
     fg2_x = np.empty((4, POINTS_PER_CURVE))
     fg2_p = np.empty((4, n_curves))
     fg2_y = np.empty((4, n_curves, POINTS_PER_CURVE))
     for i, (key, p_key) in enumerate(zip(FG2_KEYS, FG2_P_KEYS)):
         base = f"fg2.{key}"
-        t = r.table(fg2_tables, key, base, ("alpha_deg", p_key, "curves"))
-        fg2_x[i] = r.breakpoints(t, "alpha_deg", f"{base}.alpha_deg", POINTS_PER_CURVE, "points")
-        fg2_p[i] = r.breakpoints(t, p_key, f"{base}.{p_key}", n_curves, "curves")
-        curves = r.get(t, "curves", f"{base}.curves")
-        if not isinstance(curves, list):
-            r.fail(f"{base}.curves", f"expected a list of {n_curves} curves, got {type(curves).__name__}")
-        if len(curves) != n_curves:
-            r.fail(f"{base}.curves", f"expected {n_curves} curves, got {len(curves)}")
-        for k, curve in enumerate(curves):
-            fg2_y[i, k] = r.vector(curve, f"{base}.curves[{k}]", POINTS_PER_CURVE)
+        t = getattr(f.fg2, key)
+        fg2_x[i] = _breakpoints(source, f"{base}.alpha_deg", t.alpha_deg)
+        fg2_p[i] = _breakpoints(source, f"{base}.{p_key}", getattr(t, p_key))
+        for k, curve in enumerate(t.curves):
+            fg2_y[i, k] = np.array(curve, dtype=np.float64)
 
-    surfaces = r.table(doc, "surfaces", "surfaces", _SURFACE_KEYS)
-    s = {k: r.number(surfaces, k, f"surfaces.{k}") for k in _SURFACE_KEYS}
+    s = {k: getattr(f.surfaces, k) for k in _SURFACE_KEYS}
     if not s["de_min_deg"] < s["de_max_deg"]:
-        r.fail("surfaces.de_max_deg", "must exceed surfaces.de_min_deg")
+        _fail(source, "surfaces.de_max_deg", "must exceed surfaces.de_min_deg")
     # The generator holds the end curve beyond the last dE curve: an elevator that travels
     # further would move without changing Cm.
     de_curves = fg2_p[FG2_CM]
     if s["de_min_deg"] < de_curves[0]:
-        r.fail("surfaces.de_min_deg", f"below the first Cm curve (dE = {de_curves[0]:g} deg)")
+        _fail(source, "surfaces.de_min_deg", f"below the first Cm curve (dE = {de_curves[0]:g} deg)")
     if s["de_max_deg"] > de_curves[-1]:
-        r.fail("surfaces.de_max_deg", f"above the last Cm curve (dE = {de_curves[-1]:g} deg)")
-    for k in ("da_max_deg", "dr_max_deg"):
-        if s[k] < 0.0:
-            r.fail(f"surfaces.{k}", f"must not be negative, got {s[k]:g}")
-    for k in ("de_rate_max_deg_s", "da_rate_max_deg_s", "dr_rate_max_deg_s"):
-        if s[k] <= 0.0:
-            r.fail(f"surfaces.{k}", f"must be positive, got {s[k]:g}")
+        _fail(source, "surfaces.de_max_deg", f"above the last Cm curve (dE = {de_curves[-1]:g} deg)")
 
-    jet_names = tuple(f"jet{k}" for k in range(1, N_JETS + 1))
-    jets = r.table(doc, "jets", "jets", _JETS_KEYS + jet_names)
-    isp_s = r.positive(jets, "isp_s", "jets.isp_s")
-    propellant_slug = r.non_negative(jets, "propellant_slug", "jets.propellant_slug")
-    min_pulse_s = r.non_negative(jets, "min_pulse_s", "jets.min_pulse_s")
+    jets = f.jets
+    isp_s, propellant_slug, min_pulse_s = jets.isp_s, jets.propellant_slug, jets.min_pulse_s
     thrust = np.empty(N_JETS)
     moment = np.empty((N_JETS, 3))
-    for k, jn in enumerate(jet_names):
-        base = f"jets.{jn}"
-        jt = r.table(jets, jn, base, _JET_KEYS)
-        thrust[k] = r.non_negative(jt, "thrust_lbf", f"{base}.thrust_lbf")
-        pos = r.vector(r.get(jt, "position_ft", f"{base}.position_ft"), f"{base}.position_ft", 3, "components")
-        direction = r.vector(r.get(jt, "direction", f"{base}.direction"), f"{base}.direction", 3, "components")
+    for k in range(N_JETS):
+        jn = f"jet{k + 1}"
+        jt = getattr(jets, jn)
+        thrust[k] = jt.thrust_lbf
+        pos = np.array(jt.position_ft, dtype=np.float64)
+        direction = np.array(jt.direction, dtype=np.float64)
         if abs(np.linalg.norm(direction) - 1.0) > 1e-6:  # a unit vector, so thrust_lbf is the thrust
-            r.fail(f"{base}.direction", "must be a unit vector")
+            _fail(source, f"jets.{jn}.direction", "must be a unit vector")
         moment[k] = np.cross(pos, thrust[k] * direction) + 0.0  # + 0.0 turns -0.0 into 0.0
 
     return Vehicle(

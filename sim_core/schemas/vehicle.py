@@ -1,0 +1,103 @@
+"""The vehicle file (assets/vehicles/*.toml, described in sim_core/vehicle.py): mass, geometry,
+the DOS 350 function generator's 32 curves (exactly 16 points a curve, 7 curves a two-variable
+function: what the file says is what the generator holds), surfaces, rudder, jets. Increasing
+breakpoints, the elevator within the Cm curves and unit jet directions are the loader's checks."""
+
+from __future__ import annotations
+
+from typing import Annotated
+
+from pydantic import Field, create_model
+
+from sim_core.dos.function_generator import CURVES_PER_TWO_VARIABLE_FUNCTION, POINTS_PER_CURVE
+from sim_core.schemas.base import FileModel, required
+
+FG1_KEYS = ("cn_beta_per_rad", "cl_beta_per_rad", "cn_da_per_rad", "cl_da_per_rad")
+FG2_KEYS = ("cm", "cl", "cd", "cy_beta_per_rad")
+FG2_P_KEYS = ("delta_e_deg", "mach", "mach", "mach")  # the second variable of each FG2 function
+N_JETS = 6
+
+
+def _vector(n):
+    return Annotated[list[float], Field(min_length=n, max_length=n)]
+
+
+Curve = _vector(POINTS_PER_CURVE)
+Vector3 = _vector(3)
+
+
+class Mass(FileModel):
+    mass_slug: float = required(gt=0.0)
+    ixx_slug_ft2: float = required(gt=0.0)
+    iyy_slug_ft2: float = required(gt=0.0)
+    izz_slug_ft2: float = required(gt=0.0)
+
+
+class Geometry(FileModel):
+    s_ft2: float = required(gt=0.0)
+    b_ft: float = required(gt=0.0)
+    c_ft: float = required(gt=0.0)
+    nose_radius_ft: float = required(gt=0.0)
+    sensor_notes: str = None
+
+
+class Surfaces(FileModel):
+    de_min_deg: float = required()
+    de_max_deg: float = required()
+    da_max_deg: float = required(ge=0.0)
+    dr_max_deg: float = required(ge=0.0)
+    de_rate_max_deg_s: float = required(gt=0.0)
+    da_rate_max_deg_s: float = required(gt=0.0)
+    dr_rate_max_deg_s: float = required(gt=0.0)
+
+
+class Rudder(FileModel):
+    cl_dr_per_rad: float = required()
+    cn_dr_per_rad: float = required()
+
+
+class OneVariable(FileModel):
+    """One curve y(alpha)."""
+
+    alpha_deg: Curve = required()
+    values: Curve = required()
+
+
+def _two_variable(p_key: str):
+    """Seven curves y(alpha), one per value of the second variable ``p_key``."""
+    fields = {"alpha_deg": (Curve, required()),
+              p_key: (_vector(CURVES_PER_TWO_VARIABLE_FUNCTION), required()),
+              "curves": (Annotated[list[Curve], Field(min_length=CURVES_PER_TWO_VARIABLE_FUNCTION,
+                                                      max_length=CURVES_PER_TWO_VARIABLE_FUNCTION)], required())}
+    return create_model(f"TwoVariable_{p_key}", __base__=FileModel, **fields)
+
+
+Fg1 = create_model("Fg1", __base__=FileModel, **{k: (OneVariable, required()) for k in FG1_KEYS})
+Fg2 = create_model("Fg2", __base__=FileModel, **{k: (_two_variable(p), required()) for k, p in zip(FG2_KEYS, FG2_P_KEYS)})
+
+
+class Jet(FileModel):
+    thrust_lbf: float = required(ge=0.0)
+    position_ft: Vector3 = required()
+    direction: Vector3 = required(description="a unit vector (body axes)")
+
+
+Jets = create_model("Jets", __base__=FileModel,
+                    isp_s=(float, required(gt=0.0)), propellant_slug=(float, required(ge=0.0)),
+                    min_pulse_s=(float, required(ge=0.0)),
+                    **{f"jet{k}": (Jet, required()) for k in range(1, N_JETS + 1)})
+
+
+class VehicleFile(FileModel):
+    """A vehicle: sim_core/vehicle.py."""
+
+    name: str = required()
+    description: str = None
+    mass: Mass = required()
+    geometry: Geometry = required()
+    surfaces: Surfaces = required()
+    rudder: Rudder = required()
+    fg1: Fg1 = required()
+    fg2: Fg2 = required()
+    jets: Jets = required()
+
