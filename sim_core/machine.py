@@ -5,7 +5,6 @@ batch and real-time runners) drives it; it knows nothing of wall time."""
 from __future__ import annotations
 
 import math
-import tomllib
 from pathlib import Path
 
 import numpy as np
@@ -21,8 +20,10 @@ from sim_core.dos.timing import FUNCTION_GENERATOR_TICKS, TICKS_PER_S
 from sim_core import machine_kernel as K
 from sim_core.machine_kernel import N_D, N_MC, run_machine
 from sim_core.prepare import digital_setup
-from sim_core.scenario import ASSETS_DIR, Scenario
-from sim_core.units import G0_FPS2, FT_PER_NM
+from sim_core.scenario import ASSETS_DIR, Scenario, read_toml
+from sim_core.schemas.base import validate
+from sim_core.schemas.control_law import ControlLawFile, analog_parameters
+from sim_core.units import G0_FPS2
 from sim_core.vehicle import FG2_CM, Vehicle
 
 _CHUNK_ROWS = 4096
@@ -51,58 +52,21 @@ def trim_table(vehicle: Vehicle, alpha_deg=None):
 
 def load_trfcs(name="trfcs"):
     """The control-law design (assets/NAME.toml, or a path ending in .toml) as (analog params dict,
-    schedule, PWM period)."""
+    schedule, PWM period), checked against its schema (sim_core/schemas/control_law.py: every
+    key it declares sets its analog parameter; an unknown or misspelt key is refused)."""
     path = Path(name) if name.endswith(".toml") else ASSETS_DIR / f"{name}.toml"
     if not path.is_file():
         raise ValueError(f"control.trfcs: no control-law file {name!r} in assets/")
-    doc = tomllib.loads(path.read_text())
-    try:
-        pitch, sched, guid, lat = doc["pitch"], doc["pitch"]["schedule"], doc["guidance"], doc["lateral"]
-        d = math.radians
-        values = {
-            A.AP_K_ALPHA_TDOT: d(pitch["k_alpha_tdot_deg_per_R_s"]),
-            A.AP_TAU_TDOT_S: pitch["tdot_filter_tau_s"],
-            A.AP_K_ALPHA_TDOT_SLOW: d(pitch["k_alpha_tdot_slow_deg_per_R_s"]),
-            A.AP_TAU_TDOT_SLOW_S: pitch["tdot_slow_filter_tau_s"],
-            A.AP_K_ALPHA_Q: pitch.get("k_alpha_q_deg_per_dps", 0.0),
-            A.AP_LD_REF: pitch["ld_ref"],
-            A.AP_VC_FPS: pitch["vc_fps"],
-            A.AP_NZ_LIMIT_G: pitch["nz_limit_g"],
-            A.AP_K_NZ: d(pitch["k_nz_deg_per_g"]),
-            A.AP_QBAR_LIMIT_PSF: pitch["qbar_limit_psf"],
-            A.AP_K_QBAR: d(pitch["k_qbar_deg_per_psf"]),
-            A.AP_K_DR: guid["k_dr_R_s_per_nm"] / FT_PER_NM,
-            A.AP_TDOT_BIAS_MAX: guid["tdot_bias_max_R_s"],
-            A.AP_K_CR: d(guid["k_cr_deg_per_nm"]) / FT_PER_NM,
-            A.AP_MU_MAX: d(guid["mu_max_deg"]),
-            A.AP_K_MU_TDOT: d(guid["k_mu_tdot_deg_per_R_s"]),
-            A.AP_MU_MIN_LIMIT: d(guid["mu_min_limit_deg"]),
-            A.AP_TS_GUIDANCE_LIMIT_R: guid["ts_guidance_limit_R"],
-            A.AP_MU_RATE_MAX: d(lat["bank_rate_max_deg_s"]),
-            A.AP_MU_CMD_TAU_S: lat["bank_command_tau_s"],
-            A.AP_K1: lat["k1"],
-            A.AP_K2: lat["k2"],
-            A.AP_K3: lat["k3"],
-            A.AP_K4: lat["k4"],
-            A.AP_K_DTDOT: d(lat["k_dtdot_deg_per_R_s"]),
-            A.AP_TAU_DTDOT_S: lat["dtdot_filter_tau_s"],
-            A.AP_ACTUATOR_TAU_S: doc["actuators"]["tau_s"],
-            A.AP_JET_QBAR_MAX_PSF: doc["jets"]["qbar_max_psf"],
-            A.AP_JET_PITCH_QBAR_MAX_PSF: doc["jets"]["pitch_qbar_max_psf"],
-            A.AP_JET_DEADZONE: d(doc["jets"]["deadzone_deg"]),
-            A.AP_JET_FULL: d(doc["jets"]["full_duty_deg"]),
-            A.AP_JET_RATE_TAU_S: doc["jets"]["rate_tau_s"],
-        }
-        pwm_s = doc["jets"]["pwm_period_s"]
-        gain_scale = sched.get("slow_gain_scale", [1.0] * len(sched["v_fps"]))
-        guidance_scale = sched.get("guidance_gain_scale", [1.0] * len(sched["v_fps"]))
-        table = np.array([sched["v_fps"], sched["alpha_ref"], sched["alpha_min"], sched["alpha_max"], gain_scale,
-                          guidance_scale], dtype=float)
-    except KeyError as exc:
-        raise ValueError(f"{path.name}: missing key {exc}") from None
-    if table.shape[1] < 2 or table.shape[1] > 16 or np.any(np.diff(table[0]) <= 0):
-        raise ValueError(f"{path.name}: pitch.schedule needs 2-16 increasing v_fps points")
-    return values, np.ascontiguousarray(table), pwm_s
+    doc = read_toml(path, "control-law file")
+    law, errors = validate(ControlLawFile, doc)
+    if errors:
+        raise ValueError("\n".join(f"control-law file {path.name}: {line}" for line in errors))
+    values = analog_parameters(law)
+    sched = law.pitch.schedule
+    ones = [1.0] * len(sched.v_fps)
+    table = np.array([sched.v_fps, sched.alpha_ref, sched.alpha_min, sched.alpha_max,
+                      sched.slow_gain_scale or ones, sched.guidance_gain_scale or ones], dtype=float)
+    return values, np.ascontiguousarray(table), law.jets.pwm_period_s
 
 
 def machine_config(scenario: Scenario, pwm_s: float, min_pulse_s: float) -> np.ndarray:

@@ -1,0 +1,142 @@
+"""The control-law file (assets/trfcs.toml, docs/trfcs_design.md): the TRFCS's gains, filters,
+limits and schedule. Each gain names the analog parameter it sets and how its unit converts
+(``param(INDEX, CONVERT, bounds)``), so a new key is one line here (and its index in
+sim_core/analog/params.py): the loader (sim_core.machine.load_trfcs) sets every declared one."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Callable
+
+from pydantic import Field, model_validator
+
+from sim_core.analog import params as A
+from sim_core.schemas.base import FileModel, required
+from sim_core.units import FT_PER_NM
+
+MAX_SCHEDULE_POINTS = 16  # the schedule is one function-generator curve
+
+
+def deg(value):
+    return math.radians(value)
+
+
+def per_nm(value):
+    return value / FT_PER_NM
+
+
+def deg_per_nm(value):
+    return math.radians(value) / FT_PER_NM
+
+
+@dataclass(frozen=True)
+class To:
+    """Where a key goes: the analog parameter index, and the conversion from the key's unit."""
+
+    index: int
+    convert: Callable | None = None
+
+    def __call__(self, value):
+        return value if self.convert is None else self.convert(value)
+
+
+def param(index, convert=None, default=..., **bounds):
+    """A key that sets analog parameter ``index`` (after ``convert``): required unless ``default``."""
+    field = Field(default, **bounds)
+    field.metadata.append(To(index, convert))
+    return field
+
+
+class Schedule(FileModel):
+    """alpha reference and limits against relative velocity, with two gain scales (default 1)."""
+
+    v_fps: list[float] = Field(..., min_length=2, max_length=MAX_SCHEDULE_POINTS)
+    alpha_ref: list[float] = Field(..., min_length=2, max_length=MAX_SCHEDULE_POINTS)
+    alpha_min: list[float] = Field(..., min_length=2, max_length=MAX_SCHEDULE_POINTS)
+    alpha_max: list[float] = Field(..., min_length=2, max_length=MAX_SCHEDULE_POINTS)
+    slow_gain_scale: list[float] = Field(None, min_length=2, max_length=MAX_SCHEDULE_POINTS)
+    guidance_gain_scale: list[float] = Field(None, min_length=2, max_length=MAX_SCHEDULE_POINTS)
+
+    @model_validator(mode="after")
+    def _one_point_per_velocity(self):
+        n = len(self.v_fps)
+        for key in ("alpha_ref", "alpha_min", "alpha_max", "slow_gain_scale", "guidance_gain_scale"):
+            values = getattr(self, key)
+            if values is not None and len(values) != n:
+                raise ValueError(f"{key} has {len(values)} points, v_fps {n}")
+        if any(b <= a for a, b in zip(self.v_fps, self.v_fps[1:])):
+            raise ValueError("v_fps must increase")
+        return self
+
+
+class Pitch(FileModel):
+    k_alpha_tdot_deg_per_R_s: float = param(A.AP_K_ALPHA_TDOT, deg)
+    tdot_filter_tau_s: float = param(A.AP_TAU_TDOT_S, gt=0.0)
+    k_alpha_tdot_slow_deg_per_R_s: float = param(A.AP_K_ALPHA_TDOT_SLOW, deg)
+    tdot_slow_filter_tau_s: float = param(A.AP_TAU_TDOT_SLOW_S, gt=0.0)
+    k_alpha_q_deg_per_dps: float = param(A.AP_K_ALPHA_Q, default=0.0)
+    ld_ref: float = param(A.AP_LD_REF, gt=0.0)
+    vc_fps: float = param(A.AP_VC_FPS, gt=0.0)
+    nz_limit_g: float = param(A.AP_NZ_LIMIT_G, gt=0.0)
+    k_nz_deg_per_g: float = param(A.AP_K_NZ, deg)
+    qbar_limit_psf: float = param(A.AP_QBAR_LIMIT_PSF, ge=0.0)
+    k_qbar_deg_per_psf: float = param(A.AP_K_QBAR, deg)
+    schedule: Schedule = required()
+
+
+class Guidance(FileModel):
+    k_dr_R_s_per_nm: float = param(A.AP_K_DR, per_nm)
+    tdot_bias_max_R_s: float = param(A.AP_TDOT_BIAS_MAX, ge=0.0)
+    k_cr_deg_per_nm: float = param(A.AP_K_CR, deg_per_nm)
+    mu_max_deg: float = param(A.AP_MU_MAX, deg, ge=0.0, le=180.0)
+    k_mu_tdot_deg_per_R_s: float = param(A.AP_K_MU_TDOT, deg)
+    mu_min_limit_deg: float = param(A.AP_MU_MIN_LIMIT, deg, ge=0.0, le=180.0)
+    ts_guidance_limit_R: float = param(A.AP_TS_GUIDANCE_LIMIT_R, gt=0.0)
+
+
+class Lateral(FileModel):
+    k1: float = param(A.AP_K1)
+    k2: float = param(A.AP_K2)
+    k3: float = param(A.AP_K3)
+    k4: float = param(A.AP_K4)
+    k_dtdot_deg_per_R_s: float = param(A.AP_K_DTDOT, deg)
+    dtdot_filter_tau_s: float = param(A.AP_TAU_DTDOT_S, gt=0.0)
+    bank_rate_max_deg_s: float = param(A.AP_MU_RATE_MAX, deg, gt=0.0)
+    bank_command_tau_s: float = param(A.AP_MU_CMD_TAU_S, gt=0.0)
+
+
+class Actuators(FileModel):
+    tau_s: float = param(A.AP_ACTUATOR_TAU_S, gt=0.0)
+
+
+class Jets(FileModel):
+    qbar_max_psf: float = param(A.AP_JET_QBAR_MAX_PSF, ge=0.0)
+    pitch_qbar_max_psf: float = param(A.AP_JET_PITCH_QBAR_MAX_PSF, ge=0.0)
+    deadzone_deg: float = param(A.AP_JET_DEADZONE, deg, ge=0.0)
+    full_duty_deg: float = param(A.AP_JET_FULL, deg, gt=0.0)
+    rate_tau_s: float = param(A.AP_JET_RATE_TAU_S, ge=0.0)
+    pwm_period_s: float = required(gt=0.0)  # the machine's PWM period, not an analog parameter
+
+
+class ControlLawFile(FileModel):
+    """A TRFCS design: docs/trfcs_design.md."""
+
+    pitch: Pitch = required()
+    guidance: Guidance = required()
+    lateral: Lateral = required()
+    actuators: Actuators = required()
+    jets: Jets = required()
+
+
+def analog_parameters(law: ControlLawFile) -> dict:
+    """{analog parameter index: value in the machine's unit} of every key that sets one."""
+    out = {}
+    for section_name in type(law).model_fields:
+        section = getattr(law, section_name)
+        for name, info in type(section).model_fields.items():
+            for meta in info.metadata:
+                if isinstance(meta, To):
+                    out[meta.index] = meta(getattr(section, name))
+    return out
+
