@@ -31,7 +31,7 @@ def required(*, ge=None, gt=None, le=None, lt=None, description=None):
     return Field(..., ge=ge, gt=gt, le=le, lt=lt, description=description)
 
 # the names pydantic gives the branches of a tagged union (Tag); not keys of the file
-UNION_TAGS = {"list", "range"}
+UNION_TAGS = {"list", "range", "name", "table"}
 
 
 def key_path(loc) -> str:
@@ -103,6 +103,8 @@ def reason(error: dict) -> str:
         if lo is not None and lo == hi:
             return f"expected {lo} items, got {n}"
         return f"expected at least {lo} items, got {n}" if kind == "too_short" else f"expected at most {hi} items, got {n}"
+    if kind in ("values_type", "base_type"):
+        return f"{error['msg']} (got {_got(value)})"
     if kind in ("value_error", "assertion_error"):
         msg = error["msg"]
         for prefix in ("Value error, ", "Assertion failed, "):

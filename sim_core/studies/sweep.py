@@ -45,15 +45,15 @@ import numpy as np
 
 from sim_core import variables as C
 from sim_core.scenario import ScenarioError, read_toml, resolve_scenario_path, resolve_toml_path, scenario_from_dict
+from sim_core.schemas.base import validate
+from sim_core.schemas.sweep import KINDS, MAX_RUNS, MODELS, SweepFile
 from sim_core.units import FT_PER_NM
 
 ASSETS_DIR = Path(__file__).resolve().parents[2] / "assets"
 SWEEPS_DIR = ASSETS_DIR / "sweeps"
-KINDS = ("footprint", "grid", "monte_carlo")
 # the most runs sent to a worker at once: a chunk's 3dof runs fly as one vectorized fan, whose
 # cost per run falls with its width (per run: 0.9 ms at 12 runs, 0.3 ms at 128, 0.2 ms at 512)
 FAN_CHUNK = 256
-MODELS = ("3dof", "hybrid")
 
 # results.csv columns after run_id and the input columns (which depend on the spec)
 OUTPUT_COLUMNS = (
@@ -95,40 +95,14 @@ class SweepSpec:
 # Spec parsing: everything is checked before a single run flies
 # ------------------------------------------------------------------------------------------------
 
-def _values(where, value):
-    """A list of numbers, or a table {start, stop, step} / {start, stop, n} (stop included)."""
+def _values(value):
+    """The values of a list or a range {start, stop, step | n} (stop included), as validated and
+    bounded by the spec's schema (sim_core/schemas/sweep.py)."""
     if isinstance(value, list):
-        if not value:
-            raise SweepError(f"{where}: empty list")
-        out = []
-        for i, v in enumerate(value):
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-                raise SweepError(f"{where}[{i}]: must be a finite number (got {v!r})")
-            out.append(float(v))
-        return out
-    if isinstance(value, dict):
-        extra = sorted(set(value) - {"start", "stop", "step", "n"})
-        if extra:
-            raise SweepError(f"{where}.{extra[0]}: unknown key (start, stop, step or n)")
-        for key in ("start", "stop"):
-            if key not in value:
-                raise SweepError(f"{where}.{key}: missing")
-        start, stop = float(value["start"]), float(value["stop"])
-        if ("step" in value) == ("n" in value):
-            raise SweepError(f"{where}: give step or n")
-        if "n" in value:
-            n = value["n"]
-            if isinstance(n, bool) or not isinstance(n, int) or n < 1:
-                raise SweepError(f"{where}.n: must be a whole number >= 1 (got {n!r})")
-            return [float(v) for v in np.linspace(start, stop, n)]
-        step = float(value["step"])
-        if step <= 0 or not math.isfinite(step):
-            raise SweepError(f"{where}.step: must be > 0 (got {step:g})")
-        if stop < start:
-            raise SweepError(f"{where}: stop must be >= start")
-        n = int(math.floor((stop - start) / step + 1e-9)) + 1
-        return [start + i * step for i in range(n)]
-    raise SweepError(f"{where}: must be a list of numbers or a table {{start, stop, step | n}}")
+        return [float(v) for v in value]
+    if value.n is not None:
+        return [float(v) for v in np.linspace(value.start, value.stop, value.n)]
+    return [value.start + i * value.step for i in range(value.count())]
 
 
 def _split_key(where, dotted):
@@ -174,14 +148,13 @@ def _load_base(spec_doc, spec_dir):
 
 
 def _footprint_runs(table, base):
-    extra = sorted(set(table) - {"bank_deg", "alpha_deg"})
-    if extra:
-        raise SweepError(f"footprint.{extra[0]}: unknown key (bank_deg, alpha_deg)")
-    if not table:
+    if table.bank_deg is None and table.alpha_deg is None:
         raise SweepError("footprint: give bank_deg and/or alpha_deg")
     ini = base.get("initial", {})
-    banks = _values("footprint.bank_deg", table["bank_deg"]) if "bank_deg" in table else [float(ini.get("bank_deg", 0.0))]
-    alphas = _values("footprint.alpha_deg", table["alpha_deg"]) if "alpha_deg" in table else [float(ini.get("alpha_deg", 0.0))]
+    banks = _values(table.bank_deg) if table.bank_deg is not None else [float(ini.get("bank_deg", 0.0))]
+    alphas = _values(table.alpha_deg) if table.alpha_deg is not None else [float(ini.get("alpha_deg", 0.0))]
+    if len(alphas) * len(banks) > MAX_RUNS:
+        raise SweepError(f"footprint: {len(alphas) * len(banks):,} runs; at most {MAX_RUNS:,}")
     columns = ("alpha_deg", "bank_deg")
     combos = [{"alpha_deg": a, "bank_deg": b} for a in alphas for b in banks]
 
@@ -201,7 +174,9 @@ def _grid_runs(table, base):
     lists = {}
     for dotted, value in table.items():
         _split_key(f"grid.{dotted}", dotted)
-        lists[dotted] = _values(f"grid.\"{dotted}\"", value)
+        lists[dotted] = _values(value)
+    if math.prod(len(v) for v in lists.values()) > MAX_RUNS:
+        raise SweepError(f"grid: {math.prod(len(v) for v in lists.values()):,} runs; at most {MAX_RUNS:,}")
     columns = tuple(lists)
     combos = [dict(zip(columns, values)) for values in itertools.product(*lists.values())]
 
@@ -213,34 +188,15 @@ def _grid_runs(table, base):
 
 
 def _monte_carlo_runs(table, base):
-    extra = sorted(set(table) - {"n", "seed", "dispersions"})
-    if extra:
-        raise SweepError(f"monte_carlo.{extra[0]}: unknown key (n, seed, dispersions)")
-    n, seed = table.get("n"), table.get("seed")
-    if isinstance(n, bool) or not isinstance(n, int) or n < 1:
-        raise SweepError(f"monte_carlo.n: must be a whole number >= 1 (got {n!r})")
-    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-        raise SweepError(f"monte_carlo.seed: must be a whole number >= 0 (got {seed!r})")
-    disp = table.get("dispersions")
-    if not isinstance(disp, dict) or not disp:
-        raise SweepError("monte_carlo.dispersions: give at least one \"SECTION.KEY\" = {sigma = ...}")
+    n, seed = table.n, table.seed
     laws = []
-    for dotted, law in disp.items():
+    for dotted, law in table.dispersions.items():
         where = f"monte_carlo.dispersions.\"{dotted}\""
         _split_key(where, dotted)
-        if not isinstance(law, dict):
-            raise SweepError(f"{where}: must be a table {{sigma = S}} or {{half_width = W}} (optional mean)")
-        extra = sorted(set(law) - {"sigma", "half_width", "mean"})
-        if extra:
-            raise SweepError(f"{where}.{extra[0]}: unknown key (sigma, half_width, mean)")
-        if ("sigma" in law) == ("half_width" in law):
-            raise SweepError(f"{where}: give sigma (normal) or half_width (uniform)")
-        kind = "normal" if "sigma" in law else "uniform"
-        width = law["sigma"] if kind == "normal" else law["half_width"]
-        if isinstance(width, bool) or not isinstance(width, (int, float)) or not width >= 0:
-            raise SweepError(f"{where}: width must be a number >= 0 (got {width!r})")
-        if "mean" in law:
-            mean = law["mean"]
+        kind = "normal" if law.sigma is not None else "uniform"
+        width = law.sigma if kind == "normal" else law.half_width
+        if law.mean is not None:
+            mean = law.mean
         else:
             mean = _get(base, dotted)
             if mean is None:
@@ -274,25 +230,18 @@ def spec_from_dict(spec_doc: dict, name="sweep", spec_dir: Path | None = None) -
     """Parse and validate a sweep spec: every run's scenario is checked here."""
     if not isinstance(spec_doc, dict):
         raise SweepError("spec: must be a TOML table")
-    known = {"title", "base", "kind", "model", "save_telemetry"} | set(KINDS)
-    for key in spec_doc:
-        if key not in known:
-            raise SweepError(f"{key}: unknown key (title, base, kind, model, save_telemetry, {', '.join(KINDS)})")
-    kind = spec_doc.get("kind")
-    if kind not in KINDS:
-        raise SweepError(f"kind: must be one of {', '.join(KINDS)} (got {kind!r})")
+    f, errors = validate(SweepFile, spec_doc, section_form=True)
+    if errors:
+        raise SweepError("\n".join(errors))
+    kind = f.kind
     others = [k for k in KINDS if k != kind and k in spec_doc]
     if others:
         raise SweepError(f"[{others[0]}]: this spec is of kind {kind!r}; remove [{others[0]}]")
-    table = spec_doc.get(kind)
-    if not isinstance(table, dict):
+    table = getattr(f, kind)
+    if table is None:
         raise SweepError(f"[{kind}]: section missing")
-    model = spec_doc.get("model", "3dof")
-    if model not in MODELS:
-        raise SweepError(f"model: must be one of {', '.join(MODELS)} (got {model!r})")
-    save = spec_doc.get("save_telemetry", False)
-    if not isinstance(save, bool):
-        raise SweepError(f"save_telemetry: must be true or false (got {save!r})")
+    model = f.model or "3dof"
+    save = bool(f.save_telemetry)
     base, base_name = _load_base(spec_doc, spec_dir)
     if not isinstance(base, dict):
         raise SweepError("base: must be a table")
