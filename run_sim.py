@@ -9,6 +9,7 @@
     python run_sim.py sweep SPEC --out DIR [--workers N | --scheduler tcp://HOST:PORT] [--resume]
     python run_sim.py report RUN_DIR | SWEEP_DIR [--out DIR]
     python run_sim.py report --study NAME --out DIR
+    python run_sim.py schema scenario|vehicle|trfcs|sweep   the JSON Schema of an input file kind
 """
 
 from __future__ import annotations
@@ -82,6 +83,15 @@ def _report(args):
     return 0
 
 
+def _schema(args):
+    import json
+
+    from sim_core.schemas import json_schema
+
+    print(json.dumps(json_schema(args.kind), indent=2))
+    return 0
+
+
 def _serve(args):
     from pathlib import Path
 
@@ -144,6 +154,9 @@ def build_parser():
     report.add_argument("--study", default=None,
                         help="howe_rk4_precision, howe_energy_constraint, computing_delay, footprint, betts, trfcs")
     report.set_defaults(func=_report)
+    schema = sub.add_parser("schema", help="print the JSON Schema (Draft 2020-12) of an input file kind")
+    schema.add_argument("kind", help="scenario, vehicle, trfcs (the control law; also control-law) or sweep")
+    schema.set_defaults(func=_schema)
     serve = sub.add_parser("serve", help="the real-time cockpit server (the default verb)")
     _add_serve_args(serve)
     serve.set_defaults(func=_serve)

@@ -13,7 +13,7 @@ table (schema, metadata and every value; the file's own bytes carry the writer's
 dump.txt, results.csv, each run's files of a sweep. Compared as JSON after removing what depends
 on the wall clock or the checkout (wall_time_s, times_real_time, wall_s, created_utc, software,
 last_wall_time_s): summary.json, journal.jsonl (every line, the state hashes included),
-sweep.json.
+sweep.json. The journal header's asset digests are compared as _asset_digests says.
 """
 
 from __future__ import annotations
@@ -83,9 +83,34 @@ def _json_text(path: Path) -> str:
     return json.dumps(_clean(json.loads(path.read_text())), sort_keys=True, indent=1)
 
 
+def _without_directive(data: bytes) -> bytes:
+    """A TOML file's bytes without its first line when that is a ``#:schema`` directive."""
+    return data.split(b"\n", 1)[1] if data.startswith(b"#:schema ") else data
+
+
+def _asset_digests(header: dict) -> dict:
+    """The journal names each asset file by its sha256. An asset that only gained a ``#:schema``
+    line (a comment: the parsed file is the same) is named by the digest of the file without
+    it, so the journals of before and after compare equal; any other edit still differs."""
+    out = {}
+    for key, digest in header.get("assets", {}).items():
+        path = ROOT / key
+        if digest and path.is_file():
+            data = path.read_bytes()
+            if digest == hashlib.sha256(data).hexdigest():
+                digest = hashlib.sha256(_without_directive(data)).hexdigest()
+        out[key] = digest
+    return out
+
+
 def _journal_text(path: Path) -> str:
-    return "\n".join(json.dumps(_clean(json.loads(line)), sort_keys=True)
-                     for line in path.read_text().splitlines())
+    lines = []
+    for line in path.read_text().splitlines():
+        record = json.loads(line)
+        if record.get("type") == "header":
+            record["assets"] = _asset_digests(record)
+        lines.append(json.dumps(_clean(record), sort_keys=True))
+    return "\n".join(lines)
 
 
 def _parquet_text(path: Path) -> str:

@@ -230,7 +230,7 @@ def spec_from_dict(spec_doc: dict, name="sweep", spec_dir: Path | None = None) -
     """Parse and validate a sweep spec: every run's scenario is checked here."""
     if not isinstance(spec_doc, dict):
         raise SweepError("spec: must be a TOML table")
-    f, errors = validate(SweepFile, spec_doc, section_form=True)
+    f, errors = validate(SweepFile, spec_doc)
     if errors:
         raise SweepError("\n".join(errors))
     kind = f.kind

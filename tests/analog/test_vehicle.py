@@ -1,7 +1,6 @@
 """The TRFCS glider as data: trimmable, stable where claimed, Betts/Newtonian aero, Figure 17 jets,
 a loader that rejects bad files, and the sphere used by the NESC check-cases."""
 
-import json
 import math
 import tomllib
 
@@ -10,6 +9,7 @@ import pytest
 from scipy.optimize import brentq
 
 from sim_core.dos.function_generator import fg1, fg2
+from tests.reference.toml_writer import to_toml as _to_toml
 from sim_core.vehicle import (
     FG1_CL_BETA,
     FG1_CL_DA,
@@ -354,29 +354,6 @@ def test_jet_authority(v):
 # ------------------------------------------------------------------------------------------------
 # Loader rejects bad files
 # ------------------------------------------------------------------------------------------------
-
-def _toml_value(x):
-    if isinstance(x, bool):
-        return "true" if x else "false"
-    if isinstance(x, (int, float)):
-        return repr(x)
-    if isinstance(x, str):
-        return json.dumps(x)  # a JSON string is a valid TOML basic string
-    if isinstance(x, list):
-        return "[" + ", ".join(_toml_value(e) for e in x) + "]"
-    raise TypeError(type(x))
-
-
-def _to_toml(doc, prefix=""):
-    """Minimal TOML writer for the vehicle file's shape (tables of scalars / lists)."""
-    lines = [f"{k} = {_toml_value(x)}" for k, x in doc.items() if not isinstance(x, dict)]
-    for k, x in doc.items():
-        if isinstance(x, dict):
-            name = f"{prefix}{k}"
-            lines.append(f"\n[{name}]")
-            lines.append(_to_toml(x, name + "."))
-    return "\n".join(lines)
-
 
 @pytest.fixture()
 def good_doc():
