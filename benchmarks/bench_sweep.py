@@ -71,7 +71,8 @@ def serial_one_by_one(work):
 
 def kernel_only(work):
     """fly_fan on ready arrays, chunk by chunk: the integration without setup or rows."""
-    from sim_core.digital.fan import ALPHA_HELD, fly_fan, great_circle_basis, stack_runs
+    from sim_core.digital.fan import ALPHA_HELD, fly_fan, stack_runs
+    from sim_core.geometry import great_circle_basis
     from sim_core.prepare import digital_setup
 
     total = 0.0

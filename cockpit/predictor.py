@@ -41,7 +41,9 @@ from collections import deque
 import numpy as np
 
 from cockpit.pacing import wall_clock
+from sim_core.digital import state as S
 from sim_core.dos.timing import TICKS_PER_S
+from sim_core.geometry import distance_nm
 
 DEFAULT_BANKS_DEG = tuple(float(b) for b in range(-75, 76, 15))  # -75 .. +75 in 15 deg steps: 11
 # at most ~2.2 refreshes a second: each costs 10-25 ms of the worker's CPU, and at 4 a second
@@ -52,15 +54,6 @@ WORKER_NICE = 10
 READY_TIMEOUT_S = 60.0
 REPLY_TIMEOUT_S = 10.0
 BACKOFF_S = (1.0, 30.0)
-NMI_PER_RAD = 3440.065  # mean Earth radius in nautical miles: the miss distance is a sphere's
-
-
-def miss_nm(lat_deg, lon_deg, target_lat_deg, target_lon_deg) -> float:
-    """Great-circle distance on a sphere of the mean radius (an approximation for display)."""
-    p1, p2 = math.radians(lat_deg), math.radians(target_lat_deg)
-    dl = math.radians(lon_deg - target_lon_deg)
-    a = math.sin((p2 - p1) / 2) ** 2 + math.cos(p1) * math.cos(p2) * math.sin(dl / 2) ** 2
-    return 2 * NMI_PER_RAD * math.asin(min(1.0, math.sqrt(a)))
 
 
 # ------------------------------------------------------------------ the state (core thread)
@@ -121,11 +114,13 @@ def state_for_json(snap: dict | None) -> dict | None:
 # ------------------------------------------------------------------------- the worker process
 
 
-def _point(lp, target) -> dict:
+def _point(lp, target, radius_ft) -> dict:
+    """One predicted end point; its miss distance on the sphere of the run's Earth (the radius
+    of the state's parameters)."""
     d = {"bank_deg": lp.bank_deg, "alpha_deg": lp.alpha_deg, "lat_deg": lp.lat_deg, "lon_deg": lp.lon_deg,
          "t_s": lp.t_s, "h_ft": lp.h_ft, "v_fps": lp.v_fps, "end_reason": lp.end_reason}
     if all(math.isfinite(v) for v in (lp.lat_deg, lp.lon_deg)):
-        d["miss_nm"] = miss_nm(lp.lat_deg, lp.lon_deg, *target)
+        d["miss_nm"] = distance_nm(lp.lat_deg, lp.lon_deg, *target, radius_ft)
     else:
         d["miss_nm"] = None
     return d
@@ -190,9 +185,9 @@ def worker_main(conn, nice: int = WORKER_NICE):
             frame_ticks = int(round(msg["dlt_s"] * TICKS_PER_S))
             pred = predict(msg["x"], msg["u"], msg["p"], msg["tick"], frame_ticks, msg["end_tick"],
                            msg["stop_altitude_ft"], msg["stop_velocity_fps"], *tables, banks_deg=msg["banks_deg"])
-            target = msg["target"]
-            reply = {"kind": "footprint", "req": msg["req"], "points": [_point(lp, target) for lp in pred.fan],
-                     "current": _point(pred.current, target), "compute_ms": (time.perf_counter() - t1) * 1e3,
+            target, radius_ft = msg["target"], float(msg["p"][S.P_RE_FT])
+            reply = {"kind": "footprint", "req": msg["req"], "points": [_point(lp, target, radius_ft) for lp in pred.fan],
+                     "current": _point(pred.current, target, radius_ft), "compute_ms": (time.perf_counter() - t1) * 1e3,
                      "cpu_ms": (time.process_time() - c1) * 1e3}
         except Exception as exc:  # the feed reports it; the worker stays
             reply = {"kind": "error", "req": msg.get("req"), "error": repr(exc)}
@@ -478,4 +473,4 @@ class PredictorFeed:
         self._sleep(self.interval_s - (wall_clock() - t_cycle))
 
 
-__all__ = ["DEFAULT_BANKS_DEG", "PredictorFeed", "capture_state", "miss_nm", "state_for_json", "worker_main"]
+__all__ = ["DEFAULT_BANKS_DEG", "PredictorFeed", "capture_state", "state_for_json", "worker_main"]

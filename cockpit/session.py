@@ -26,7 +26,7 @@ from cockpit.protocol import SLIDERS
 from sim_core import printout
 from sim_core import variables as C
 from sim_core.analog import state as Y
-from sim_core.batch import apply_event, describe_event
+from sim_core.events import apply_event, describe_event
 from sim_core.dos.mode_control import ModeError
 from sim_core.dos.modes import EndReason, Mode
 from sim_core.dos.timing import TICKS_PER_S
@@ -381,7 +381,7 @@ class LiveDriver(_Driver):
             try:
                 rows = ex.telemetry()
                 if len(rows):
-                    from sim_core.batch import summarize
+                    from sim_core.telemetry import summarize
 
                     summary = summarize(ex.scenario, rows, ex.end_reason, 0.0, model=ex.scenario.model)
                     summary.update({"live": True, "pacing": pacing, "fault": self.fault_message,

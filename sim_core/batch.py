@@ -18,9 +18,11 @@ import numpy as np
 from sim_core import variables as C
 from sim_core.digital import state as S
 from sim_core.digital.flight import ALPHA_HELD, fly_digital, report_frame
-from sim_core.dos.modes import END_REASON_NAMES, EndReason, Mode
+from sim_core.dos.modes import EndReason, Mode
+from sim_core.events import apply_event, describe_event  # noqa: F401 (public here too)
 from sim_core.prepare import digital_setup
 from sim_core.scenario import Scenario
+from sim_core.telemetry import mode_name, peaks_of, summarize, write_telemetry_csv  # noqa: F401 (public here too)
 
 _CHUNK_ROWS = 4096
 
@@ -59,40 +61,6 @@ def fly_3dof(scenario: Scenario):
         first = 0
     wall_s = time.perf_counter() - wall0
     return np.concatenate(chunks), EndReason(reason), wall_s
-
-
-def describe_event(event) -> str:
-    """One scenario event in a few words (the teletype's and the journal's reader's)."""
-    kind = event["kind"]
-    if kind == "button":
-        return f"HOLD {event['hold_s']:g} s" if "hold_s" in event else event["button"]
-    if kind == "input":
-        return f"{event['name']} = {event['value']:g}"
-    if kind == "failure":
-        jet = f" jet {event['jet']}" if event.get("jet") is not None else ""
-        return f"{event['failure']}{jet}{' cleared' if event.get('clear') else ''}"
-    if kind == "control":
-        return f"control {event['value']}"
-    return kind
-
-
-def apply_event(executive, event):
-    """One scenario event on the executive (raises ModeError when it is refused)."""
-    kind = event["kind"]
-    if kind == "button":
-        if "hold_s" in event:
-            executive.press("HOLD", hold_s=event["hold_s"])
-            executive.press("OP")  # time stands still in HOLD: the hold ends at the same tick
-        else:
-            executive.press(event["button"])
-    elif kind == "input":
-        executive.set_input(event["name"], event["value"])
-    elif kind == "failure":
-        executive.set_failure(event["failure"], jet=event.get("jet"), clear=event.get("clear", False))
-    elif kind == "control":
-        executive.set_control(event["value"])
-    else:
-        raise ValueError(f"event {event!r}: unknown kind")
 
 
 def run_batch(scenario: Scenario, recorder=None, on_refused=None) -> BatchResult:
@@ -149,55 +117,6 @@ def record_batch(scenario: Scenario, out_dir, on_refused=None) -> BatchResult:
     finally:
         recorder.close()
     return result
-
-
-def _peak(rows, channel, absolute=False):
-    values = np.abs(rows[:, channel]) if absolute else rows[:, channel]
-    finite = np.where(np.isfinite(values), values, -np.inf)
-    i = int(np.argmax(finite))
-    return {"value": float(rows[i, channel]), "t_s": float(rows[i, C.CH_T_S])}
-
-
-def peaks_of(rows: np.ndarray) -> dict:
-    return {name: _peak(rows, C.CHANNEL_NAMES.index(name)) for name in ("Ts_R", "T_R", "nz_g", "qbar_psf", "qdot_btu_ft2s")}
-
-
-def summarize(scenario: Scenario, rows: np.ndarray, reason: EndReason, wall_s: float, model: str) -> dict:
-    last = rows[-1]
-    t_end = float(last[C.CH_T_S])
-    earth = scenario.earth.as_dict()
-    return {
-        "scenario": scenario.name,
-        "model": model,
-        "end_reason": END_REASON_NAMES.get(reason, reason.name.lower()),
-        "end_time_s": t_end,
-        "frames": int(rows.shape[0] - 1),
-        "dlt_s": scenario.dlt_s,
-        "earth": {k: earth[k] for k in ("model", "gm_ft3_s2", "j", "j2", "re_ft", "e2", "omega_rad_s")},
-        "peaks": peaks_of(rows),
-        "final": {name: float(last[C.CHANNEL_NAMES.index(name)]) for name in (
-            "h_ft", "lat_deg", "lon_deg", "v_fps", "gamma_deg", "sigma_deg", "rtg_nm", "crtg_nm",
-            "dr_err_nm", "cr_err_nm", "qts_btu_ft2")},
-        "wall_time_s": wall_s,
-        "times_real_time": t_end / wall_s if wall_s > 0 else float("inf"),
-    }
-
-
-def mode_name(code: float) -> str:
-    try:
-        return Mode(int(code)).name
-    except ValueError:
-        return str(code)
-
-
-def write_telemetry_csv(rows: np.ndarray, path: Path):
-    """Channel names (units in the names) as the header; the mode column as its name."""
-    with open(path, "w", newline="") as f:
-        f.write(",".join(C.CHANNEL_NAMES) + "\n")
-        for row in rows:
-            cells = [repr(float(v)) for v in row]
-            cells[C.CH_MODE] = mode_name(row[C.CH_MODE])
-            f.write(",".join(cells) + "\n")
 
 
 def write_outputs(result: BatchResult, out_dir) -> Path:

@@ -31,16 +31,15 @@ from sim_core.digital import state as S
 from sim_core.dos.mode_control import BUTTONS, ModeError, legal_buttons, next_mode
 from sim_core.dos.modes import END_REASON_NAMES, EndReason, Mode
 from sim_core.dos.timing import TICKS_PER_S, dlt_for_time_scale, ticks_from_seconds
+from sim_core.inputs import CONTROL_MODE_NAMES, FAILURES, JET_FAILURES, PILOT_INPUT_RANGES
 from sim_core.scenario import Scenario, ScenarioError, validate_initial
+from sim_core.telemetry import peaks_of
 
-# the pilot's continuous inputs: name -> (input index, scale to the machine unit, lo, hi)
-PILOT_INPUTS = {
-    "tdot_cmd_R_s": (Y.I_TDOT_CMD_R_S, 1.0, -50.0, 50.0),
-    "bank_trim_deg": (Y.I_BANK_TRIM, math.pi / 180.0, -90.0, 90.0),
-}
-FAILURES = ("guidance_frozen", "guidance_wild", "nose_sensor", "jet_stuck_on", "jet_failed_off", "elevator_stuck")
-JET_FAILURES = ("jet_stuck_on", "jet_failed_off")
-CONTROL_MODES = tuple(Y.CONTROL_MODES)
+# the pilot's continuous inputs: name -> (input index, scale to the machine unit, lo, hi); the
+# names and ranges are sim_core.inputs'
+_PILOT_INPUT_SLOTS = {"tdot_cmd_R_s": (Y.I_TDOT_CMD_R_S, 1.0), "bank_trim_deg": (Y.I_BANK_TRIM, math.pi / 180.0)}
+PILOT_INPUTS = {name: (*_PILOT_INPUT_SLOTS[name], lo, hi) for name, (lo, hi) in PILOT_INPUT_RANGES.items()}
+CONTROL_MODES = CONTROL_MODE_NAMES
 # the analog's pilot and instructor inputs by name (I_TDOT_CMD_R_S -> "tdot_cmd_r_s"), for the DUMP records
 INPUT_NAMES = dict(sorted(((k[2:].lower(), v) for k, v in vars(Y).items() if k.startswith("I_") and isinstance(v, int)),
                           key=lambda kv: kv[1]))
@@ -655,8 +654,6 @@ class Executive:
         rows = self.telemetry()
         if len(rows):
             rows[-1, C.CH_MODE] = float(Mode.HOLD if reason == EndReason.NONFINITE else Mode.END)
-            from sim_core.batch import peaks_of
-
             self.listing += printout.results_listing(rows[-1], self.frame, self.tick,
                                                      END_REASON_NAMES.get(reason, reason.name.lower()), peaks_of(rows))
         digest, each = self.state_hash()

@@ -81,10 +81,16 @@ def load_profile(name):
     if name == "none":
         empty = np.zeros(0)
         return empty, empty.copy(), empty.copy()
-    lines = [ln for ln in (PROFILES_DIR / f"{name}.csv").read_text().splitlines() if ln and not ln.startswith("#")]
-    if not lines or lines[0].split(",")[:3] != ["v_fps", "rtg_nm", "crtg_nm"]:
+    from sim_core.tables import read_csv
+
+    columns = ("v_fps", "rtg_nm", "crtg_nm")
+    try:
+        table = read_csv(PROFILES_DIR / f"{name}.csv", comment="#", required=columns)
+    except ValueError as exc:
+        raise ValueError(f"guidance.profile: {exc}") from None
+    if table.header[:3] != columns:
         raise ValueError(f"guidance.profile: {name}.csv must start with the header v_fps,rtg_nm,crtg_nm")
-    data = np.array([[float(c) for c in ln.split(",")[:3]] for ln in lines[1:]], ndmin=2)
+    data = np.column_stack([table.columns[c] for c in columns]) if len(table) else np.zeros((0, 3))
     order = np.argsort(data[:, 0])
     data = data[order]
     if np.any(np.diff(data[:, 0]) <= 0):

@@ -34,6 +34,7 @@ import numpy as np
 from sim_core import __version__
 from sim_core import variables as C
 from sim_core.dos.timing import TICKS_PER_S
+from sim_core.telemetry import mode_name, write_telemetry_csv
 
 JOURNAL_VERSION = 2  # 2: the header states ticks_per_s (version 1 journals counted 1/2560 s ticks)
 RUN_FILES = ("telemetry.parquet", "telemetry.csv", "dump.txt", "summary.json")
@@ -123,8 +124,6 @@ def telemetry_schema():
 def telemetry_table(rows: np.ndarray):
     import pyarrow as pa
 
-    from sim_core.batch import mode_name
-
     columns = []
     for i, v in enumerate(C.VARIABLES):
         if v.name == "mode":
@@ -185,8 +184,6 @@ class Recorder:
 
     def finish(self, executive, summary: dict):
         """The run's files, atomically: written into a temporary folder, then moved in."""
-        from sim_core.batch import write_telemetry_csv
-
         rows = executive.telemetry()
         tmp = Path(tempfile.mkdtemp(prefix=".partial-", dir=self.out_dir))
         try:

@@ -103,7 +103,7 @@ def compare_state(expected: dict, got: dict, what: str):
 def replay(journal_path, out_dir=None) -> ReplayResult:
     """Re-fly the journal; with ``out_dir``, write the replay's own run folder there (its
     telemetry is the original's, byte for byte, when the replay matches)."""
-    from sim_core.batch import summarize
+    from sim_core.telemetry import summarize
     from sim_core.executive import Executive
     from sim_core.recorder import Recorder
 

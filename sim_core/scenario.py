@@ -18,7 +18,7 @@ from sim_core.dos.timing import DEFAULT_ANALOG_STEP_S, TIME_SCALES, dlt_for_time
 from sim_core.inputs import CONTROL_MODE_NAMES, FAILURES, PILOT_INPUT_RANGES
 from sim_core.schemas import scenario as schema
 from sim_core.schemas.base import given, validate
-from sim_core.schemas.scenario import EVENT_BUTTONS, ScenarioFile
+from sim_core.schemas.scenario import EVENT_BUTTONS, ScenarioFile  # noqa: F401 (EVENT_BUTTONS: public here too)
 
 ASSETS_DIR = Path(__file__).resolve().parents[1] / "assets"
 SCENARIOS_DIR = ASSETS_DIR / "scenarios"

@@ -73,7 +73,10 @@ model = "hybrid"
 
 def _clean(value):
     if isinstance(value, dict):
-        return {k: _clean(v) for k, v in value.items() if k not in VOLATILE}
+        out = {k: _clean(v) for k, v in value.items() if k not in VOLATILE}
+        if isinstance(out.get("replay_of"), str):  # a path under the output folder: its tail
+            out["replay_of"] = "/".join(Path(out["replay_of"]).parts[-3:])
+        return out
     if isinstance(value, list):
         return [_clean(v) for v in value]
     return value

@@ -32,7 +32,7 @@ from sim_core.digital import state as S
 from sim_core.digital.atmosphere import ATM_US1962, COL_A_FPS, COL_SQRT_RHO, atmosphere_at
 from sim_core.digital.flight import ALPHA_HELD
 from sim_core.digital.heating import STEFAN_BOLTZMANN_BTU
-from sim_core.dos.function_generator import CURVES_PER_TWO_VARIABLE_FUNCTION as N_MACH_CURVES, _lerp, _segment, fg1
+from sim_core.dos.function_generator import CURVES_PER_TWO_VARIABLE_FUNCTION as N_MACH_CURVES, fg1, lerp, segment
 from sim_core.dos.modes import END_GROUND, END_NONFINITE, END_RUNNING, END_TF, END_VELOCITY
 from sim_core.dos.timing import TICKS_PER_S
 from sim_core.jit import inline_kernel, kernel
@@ -219,9 +219,9 @@ def _alpha_curves(s, U, T, curves, fg2_x, fg2_y):
     alpha_deg = alpha * DEG_PER_RAD  # as state_derivatives has it
     for c in range(3):
         fn = _COEFFICIENTS[c]
-        i, f = _segment(alpha_deg, fg2_x[fn])
+        i, f = segment(alpha_deg, fg2_x[fn])
         for k in range(fg2_y.shape[1]):
-            curves[c, k, s] = _lerp(fg2_y[fn, k, i], fg2_y[fn, k, i + 1], f)
+            curves[c, k, s] = lerp(fg2_y[fn, k, i], fg2_y[fn, k, i + 1], f)
     T[2, s] = math.cos(alpha)
     T[3, s] = math.sin(alpha)
 
@@ -391,17 +391,8 @@ def fly_fan(X, U, P, p0, d0, frame_ticks, end_tick, stop_altitude_ft, stop_veloc
 
 
 # ------------------------------------------------------------------------------------------------
-# From scenarios to end points
+# From columns to end points (sim_core/studies/fan_runs.py makes the columns from scenarios)
 # ------------------------------------------------------------------------------------------------
-
-def fan_key(scenario):
-    """Runs with equal keys can fly in one fan: what fly_fan shares between its runs (frame,
-    end and stops, vehicle tables); None for a run it cannot fly (hybrid, or scripted events)."""
-    if scenario.model != "3dof" or scenario.events:
-        return None
-    return (scenario.frame_ticks, scenario.end_tick, scenario.stop_altitude_ft, scenario.stop_velocity_fps,
-            repr(scenario.vehicle))
-
 
 @dataclass
 class FanEnd:
@@ -412,16 +403,6 @@ class FanEnd:
     end_reason: int
     peaks: dict
     downrange_sample_rad: float
-
-
-def great_circle_basis(lat_deg, lon_deg, heading_deg):
-    """Unit start point p0 and start direction d (Earth-fixed) of a run's great circle: heading
-    from east toward north (sim_core.studies.sweep.great_circle_ranges_nm measures along it)."""
-    la, lo, hd = math.radians(lat_deg), math.radians(lon_deg), math.radians(heading_deg)
-    p0 = np.array([math.cos(la) * math.cos(lo), math.cos(la) * math.sin(lo), math.sin(la)])
-    east = np.array([-math.sin(lo), math.cos(lo), 0.0])
-    north = np.array([-math.sin(la) * math.cos(lo), -math.sin(la) * math.sin(lo), math.cos(la)])
-    return p0, math.cos(hd) * east + math.sin(hd) * north
 
 
 def stack_runs(setups):
@@ -460,24 +441,3 @@ def fly_and_report(X, U, P, frame_ticks, end_tick, stop_altitude_ft, stop_veloci
               for i, name in enumerate(PEAK_NAMES)}
         ends.append(FanEnd(row, int(end_reason[j]), pk, float(down[j])))
     return ends
-
-
-def fly_scenarios(scenarios, setups=None):
-    """Fly 3dof scenarios of one fan_key together; returns a FanEnd per scenario, in order."""
-    from sim_core.prepare import digital_setup
-
-    if not scenarios:
-        return []
-    keys = {fan_key(sc) for sc in scenarios}
-    if None in keys or len(keys) != 1:
-        raise ValueError("fly_scenarios: 3dof runs without events, all of one fan_key")
-    if setups is None:
-        setups = [digital_setup(sc) for sc in scenarios]
-    first = scenarios[0]
-    X, U, P = stack_runs(setups)
-    p0, d0 = np.zeros((3, len(scenarios))), np.zeros((3, len(scenarios)))
-    for j, sc in enumerate(scenarios):
-        ic = sc.initial
-        p0[:, j], d0[:, j] = great_circle_basis(ic.latitude_deg, ic.longitude_deg, ic.heading_deg)
-    return fly_and_report(X, U, P, first.frame_ticks, first.end_tick, first.stop_altitude_ft, first.stop_velocity_fps,
-                          setups[0].flight_tables()[:6], [st.flight_tables()[6:] for st in setups], p0=p0, d0=d0)

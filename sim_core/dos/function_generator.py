@@ -15,7 +15,7 @@ CURVES_PER_TWO_VARIABLE_FUNCTION = 7
 
 
 @kernel
-def _segment(x, xs):
+def segment(x, xs):
     """Index i of the segment xs[i]..xs[i+1] holding x, and the fraction along it (clamped)."""
     n = xs.shape[0]
     if x <= xs[0]:
@@ -30,7 +30,7 @@ def _segment(x, xs):
 
 
 @kernel
-def _lerp(y0, y1, f):
+def lerp(y0, y1, f):
     # exact at both stored points and wherever y0 == y1 (a flat curve stays flat to the bit)
     if f == 1.0:
         return y1
@@ -40,18 +40,18 @@ def _lerp(y0, y1, f):
 @kernel
 def fg1(x, xs, ys):
     """One-variable function y(x) from one 16-point curve."""
-    i, f = _segment(x, xs)
-    return _lerp(ys[i], ys[i + 1], f)
+    i, f = segment(x, xs)
+    return lerp(ys[i], ys[i + 1], f)
 
 
 @kernel
 def fg2(x, p, xs, ps, curves):
     """Two-variable function y(x, p): curves[k] is y(xs) at p = ps[k]."""
-    i, f = _segment(x, xs)
-    k, g = _segment(p, ps)
-    y_lo = _lerp(curves[k, i], curves[k, i + 1], f)
-    y_hi = _lerp(curves[k + 1, i], curves[k + 1, i + 1], f)
-    return _lerp(y_lo, y_hi, g)
+    i, f = segment(x, xs)
+    k, g = segment(p, ps)
+    y_lo = lerp(curves[k, i], curves[k, i + 1], f)
+    y_hi = lerp(curves[k + 1, i], curves[k + 1, i + 1], f)
+    return lerp(y_lo, y_hi, g)
 
 
 def check_curve_breakpoints(name, xs):

@@ -23,6 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
+from sim_core.digital.earth import WGS84_RE_FT
 from sim_core.variables import BY_NAME as _VARIABLES
 
 TS_LIMIT_R = _VARIABLES["Ts_R"].limit_max  # the dictionary's stagnation-temperature limit
@@ -104,25 +105,19 @@ def corridor_lines(v_fps, mass_slug, s_ft2, nose_radius_ft=1.0, cls=(0.4, 0.8), 
 # ------------------------------------------------------------------------------------------------
 
 def read_telemetry(path):
-    with open(path, newline="") as f:
-        reader = csv.reader(f)
-        header = next(reader)
-        rows = [[(float(c) if i != header.index("mode") else 0.0) for i, c in enumerate(cells)]
-                for cells in reader if cells]
-    data = np.array(rows)
-    return {name: data[:, i] for i, name in enumerate(header)}
+    """A run's telemetry (telemetry.csv or .parquet) as {channel: array}; ``mode`` as zeros (the
+    plots do not use it)."""
+    from sim_core.tables import read_table
+
+    table = read_table(path, text_columns=("mode",))
+    return {name: (np.zeros(len(table)) if name == "mode" else table.columns[name]) for name in table.header}
 
 
-def _target_from(tel):
+def _target_from(tel, radius_ft):
     """The target from the first row's range to go and bearing (spherical forward problem)."""
-    from sim_core.units import FT_PER_NM
+    from sim_core.geometry import point_at
 
-    lat1, lon1 = math.radians(tel["lat_deg"][0]), math.radians(tel["lon_deg"][0])
-    d = tel["rtg_nm"][0] * FT_PER_NM / 20925646.33
-    brg = math.radians(90.0 - tel["sigma_t_deg"][0])  # azimuth from north
-    lat2 = math.asin(math.sin(lat1) * math.cos(d) + math.cos(lat1) * math.sin(d) * math.cos(brg))
-    lon2 = lon1 + math.atan2(math.sin(brg) * math.sin(d) * math.cos(lat1), math.cos(d) - math.sin(lat1) * math.sin(lat2))
-    return math.degrees(lat2), math.degrees(lon2)
+    return point_at(tel["lat_deg"][0], tel["lon_deg"][0], tel["rtg_nm"][0], 90.0 - tel["sigma_t_deg"][0], radius_ft)
 
 
 def _vehicle_of(summary):
@@ -200,7 +195,7 @@ def report_run(run_dir, out_dir=None):
     ax.plot(tel["lon_deg"][0], tel["lat_deg"][0], "go", label="start")
     ax.plot(tel["lon_deg"][-1], tel["lat_deg"][-1], "ks", label="end")
     try:
-        tlat, tlon = _target_from(tel)
+        tlat, tlon = _target_from(tel, summary.get("earth", {}).get("re_ft", WGS84_RE_FT))
         ax.plot(tlon, tlat, "r*", ms=12, label="target")
     except (KeyError, ValueError):
         pass
@@ -599,9 +594,9 @@ def study_footprint(out, workers=None):
     fig, ax = plt.subplots(figsize=(9, 4.5))
     for r in o8.rows:
         tel = read_telemetry(out / "fig8_sweep" / "runs" / f"{r['run_id']:05d}" / "telemetry.csv")
-        from sim_core.studies.sweep import great_circle_ranges_nm
+        from sim_core.geometry import great_circle_ranges_nm
 
-        dr = great_circle_ranges_nm(0.0, 0.0, 0.0, tel["lat_deg"], tel["lon_deg"], 20925646.33)[0]
+        dr = great_circle_ranges_nm(0.0, 0.0, 0.0, tel["lat_deg"], tel["lon_deg"], spec8.runs[0].scenario.earth.re_ft)[0]
         ax.plot(dr, tel["h_ft"] / 1000, lw=1, label=f"bank {r['bank_deg']:+.0f} deg")
     ax.set_xlabel("downrange, nmi")
     ax.set_ylabel("altitude, 1000 ft")

@@ -46,7 +46,9 @@ import numpy as np
 from sim_core import variables as C
 from sim_core.scenario import ScenarioError, read_toml, resolve_scenario_path, resolve_toml_path, scenario_from_dict
 from sim_core.schemas.base import validate
-from sim_core.schemas.sweep import KINDS, MAX_RUNS, MODELS, SweepFile
+from sim_core.schemas.sweep import KINDS, MAX_RUNS, MODELS, SweepFile  # noqa: F401 (MODELS: public here too)
+from sim_core.geometry import great_circle_point_rad, great_circle_ranges_nm  # noqa: F401 (public here too)
+from sim_core.tables import read_csv
 from sim_core.units import FT_PER_NM
 
 ASSETS_DIR = Path(__file__).resolve().parents[2] / "assets"
@@ -290,41 +292,6 @@ def load_spec(path_or_name) -> SweepSpec:
 # One run (in a worker)
 # ------------------------------------------------------------------------------------------------
 
-def great_circle_ranges_nm(lat0_deg, lon0_deg, heading0_deg, lat_deg, lon_deg, radius_ft):
-    """(downrange, crossrange) of points from a start point and heading (from east toward
-    north), on a sphere: along and across the start's great circle; crossrange > 0 to the left.
-    Given a track (arrays, in time order), downrange is unwrapped along it, so an entry that flies
-    more than half-way round the Earth keeps counting up."""
-    from sim_core.digital.fan import great_circle_basis
-
-    la, lo = np.radians(np.asarray(lat_deg, dtype=float)), np.radians(np.asarray(lon_deg, dtype=float))
-    p0, d = great_circle_basis(lat0_deg, lon0_deg, heading0_deg)
-    pole = np.cross(p0, d)
-    p = np.stack([np.cos(la) * np.cos(lo), np.cos(la) * np.sin(lo), np.sin(la)], axis=-1)
-    cross = np.arcsin(np.clip(p @ pole, -1.0, 1.0))
-    down = np.arctan2(p @ d, p @ p0)
-    if down.ndim:
-        down = np.unwrap(down)
-    scale = radius_ft / FT_PER_NM
-    if down.ndim:
-        return down * scale, cross * scale
-    return float(down) * scale, float(cross) * scale
-
-
-def great_circle_point_rad(lat0_deg, lon0_deg, heading0_deg, lat_deg, lon_deg):
-    """(downrange, crossrange) angles of one point, as great_circle_ranges_nm measures them, in
-    plain floats: a results row wants one point, and numpy's call overhead on 3-vectors was a
-    quarter of a fan run's cost."""
-    from sim_core.digital.fan import great_circle_basis
-
-    (ax, ay, az), (dx, dy, dz) = (tuple(map(float, v)) for v in great_circle_basis(lat0_deg, lon0_deg, heading0_deg))
-    la, lo = math.radians(lat_deg), math.radians(lon_deg)
-    px, py, pz = math.cos(la) * math.cos(lo), math.cos(la) * math.sin(lo), math.sin(la)
-    nx, ny, nz = ay * dz - az * dy, az * dx - ax * dz, ax * dy - ay * dx  # the circle's pole
-    cross = math.asin(min(1.0, max(-1.0, px * nx + py * ny + pz * nz)))
-    return math.atan2(px * dx + py * dy + pz * dz, px * ax + py * ay + pz * az), cross
-
-
 def _output_row(final, peaks, end_reason, end_time_s, downrange_nm, crossrange_nm) -> dict:
     return {
         "end_reason": end_reason, "end_time_s": end_time_s,
@@ -392,7 +359,7 @@ def _fly_chunk(items, keep_rows):
     tests/studies/test_sweep.py::test_rows_flown_with_telemetry_agree_with_the_fan_rows)."""
     if keep_rows:
         return [fly_run(i, d, keep_rows) for i, d in items]
-    from sim_core.digital.fan import fan_key, fly_scenarios
+    from sim_core.studies.fan_runs import fan_key, fly_scenarios
 
     out = {}
     groups = {}
@@ -431,35 +398,12 @@ def _row_cells(spec, run: Run, out: dict):
 
 def read_results(path) -> list[dict]:
     """results.csv as a list of dicts (numbers as floats, run_id as int, end_reason as str).
-    A torn last line (a kill mid-write) or a malformed row is dropped."""
+    A torn last line (a kill mid-write) is set aside, to be flown again; a malformed row is an
+    error naming the file and line (sim_core.tables), never dropped."""
     path = Path(path)
-    with open(path, newline="") as f:
-        text = f.read()
-    lines = text.splitlines(keepends=True)
-    if lines and not lines[-1].endswith("\n"):
-        lines = lines[:-1]
-    reader = csv.reader(lines)
-    try:
-        header = next(reader)
-    except StopIteration:
+    if path.stat().st_size == 0:
         return []
-    out = []
-    for cells in reader:
-        if len(cells) != len(header):
-            continue
-        try:
-            row = {}
-            for k, v in zip(header, cells):
-                if k == "run_id":
-                    row[k] = int(v)
-                elif k == "end_reason":
-                    row[k] = v
-                else:
-                    row[k] = float(v)
-        except ValueError:
-            continue
-        out.append(row)
-    return out
+    return read_csv(path, text_columns=("end_reason",), int_columns=("run_id",), allow_torn_last_line=True).rows()
 
 
 def _read_header(path):

@@ -20,7 +20,9 @@ import pytest
 from sim_core import variables as C
 from sim_core.batch import run_batch
 from sim_core.digital import state as S
-from sim_core.digital.fan import ALPHA_HELD, PEAK_NAMES, fan_key, fly_fan, fly_scenarios, great_circle_basis, stack_runs
+from sim_core.digital.fan import ALPHA_HELD, PEAK_NAMES, fly_fan, stack_runs
+from sim_core.geometry import great_circle_basis
+from sim_core.studies.fan_runs import fan_key, fly_scenarios
 from sim_core.digital.flight import alpha_program_arrays, fly_digital, report_frame
 from sim_core.dos.modes import END_REASON_NAMES, MODE_OP, EndReason
 from sim_core.prepare import digital_setup
