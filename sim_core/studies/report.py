@@ -11,11 +11,13 @@ folder, or one of the one-command studies (``report_study(name, out)``):
 - ``betts``: Betts' Shuttle benchmark, the fixed-bank footprint beside his optimum;
 - ``trfcs``: seed 001 Figures 3, 5 and 6 from the hybrid ``nominal_fixed`` and ``nominal`` runs
   and a 3dof alpha x bank energy-management footprint.
+
+This module draws and writes; the numbers come from the studies it plots
+(sim_core/studies/howe_orbits.py, corridor.py, computing_delay.py, betts.py, the sweeps).
 """
 
 from __future__ import annotations
 
-import csv
 import json
 import math
 import os
@@ -24,15 +26,17 @@ from pathlib import Path
 import numpy as np
 
 from sim_core.digital.earth import WGS84_RE_FT
-from sim_core.variables import BY_NAME as _VARIABLES
-
-TS_LIMIT_R = _VARIABLES["Ts_R"].limit_max  # the dictionary's stagnation-temperature limit
+from sim_core.studies.corridor import TS_LIMIT_R, corridor_lines
+from sim_core.studies.howe_orbits import R_APOGEE_FT, apogees, energy_constraint, rk4_precision
 
 FIG_DPI = 110
 
 
 def _plt():
-    import matplotlib
+    try:
+        import matplotlib
+    except ImportError:  # a base dependency; said in one line if an install left it out
+        raise ValueError("report: matplotlib is not installed (pip install -e . installs it)") from None
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -59,45 +63,6 @@ def _write_md(out_dir, title, sections):
     path = Path(out_dir) / "report.md"
     path.write_text("\n".join(lines))
     return path
-
-
-# ------------------------------------------------------------------------------------------------
-# The entry corridor
-# ------------------------------------------------------------------------------------------------
-
-def _density_inverse(rho_target, h_grid, rho_grid):
-    """Altitude where the (monotone) density equals rho_target, by log-linear interpolation."""
-    lr = np.log(rho_grid[::-1])
-    return np.interp(np.log(rho_target), lr, h_grid[::-1], left=np.nan, right=np.nan)
-
-
-def corridor_lines(v_fps, mass_slug, s_ft2, nose_radius_ft=1.0, cls=(0.4, 0.8), qbar_psf=400.0, ts_limit_r=TS_LIMIT_R,
-                   atmosphere="us1962", re_ft=20925646.33, gm=1.4076443e16):
-    """Altitude vs speed of: equilibrium glide for each C_L (lift = weight - centrifugal,
-    rho = 2 m (g - V^2/r) / (S C_L V^2)), constant dynamic pressure, and the stagnation-
-    temperature limit (Sutton-Graves q = K sqrt(rho/R_n) (V/1e4)^3 = eps sigma T^4)."""
-    from sim_core.digital.heating import DEFAULT_EMISSIVITY, SUTTON_GRAVES_BTU
-
-    sigma_b = 4.7564e-13
-    h_grid = np.linspace(0.0, 500000.0, 2001)
-    if atmosphere == "exponential":
-        rho_grid = 0.002378 * np.exp(-h_grid / 23800.0)
-    else:
-        from sim_core.digital.atmosphere import us1962
-
-        rho_grid = np.array([us1962(h).rho_slug_ft3 for h in h_grid])
-    v = np.asarray(v_fps, dtype=float)
-    r = re_ft + 250000.0
-    g = gm / r**2
-    out = {}
-    for cl in cls:
-        need = 2.0 * mass_slug * np.maximum(g - v * v / r, 1e-9) / (s_ft2 * cl * v * v)
-        out[f"equilibrium glide C_L = {cl:g}"] = _density_inverse(need, h_grid, rho_grid)
-    out[f"qbar = {qbar_psf:g} psf"] = _density_inverse(2.0 * qbar_psf / (v * v), h_grid, rho_grid)
-    qdot = DEFAULT_EMISSIVITY * sigma_b * ts_limit_r**4
-    rho_t = nose_radius_ft * (qdot / (SUTTON_GRAVES_BTU * (v / 1e4) ** 3)) ** 2
-    out[f"Ts = {ts_limit_r:g} R"] = _density_inverse(rho_t, h_grid, rho_grid)
-    return out
 
 
 # ------------------------------------------------------------------------------------------------
@@ -379,64 +344,8 @@ def report_dir(path, out_dir=None):
 
 # --- seed 000 Figure 1: RK4 word length on an Earth-Moon orbit ---------------------------------
 
-FT_PER_M = 1.0 / 0.3048
-GM_FT3_S2 = 3.986004418e14 * FT_PER_M**3
-R_PERIGEE_FT = (6378.137e3 + 300e3) * FT_PER_M  # a 300-km perigee (the seed does not give one)
-R_APOGEE_FT = 384400e3 * FT_PER_M  # the Earth-Moon distance
-
-
-def _two_body_rk4(dtype, dt_s, n_steps, every):
-    """RK4 of the planar two-body problem with every operation in ``dtype`` (numpy scalars of
-    one type stay in that type: float32 is the seed's 24-bit-mantissa single word)."""
-    f = np.dtype(dtype).type
-    mu, h, half, two, six = f(GM_FT3_S2), f(dt_s), f(0.5), f(2.0), f(6.0)
-    a = 0.5 * (R_PERIGEE_FT + R_APOGEE_FT)
-    vp = math.sqrt(GM_FT3_S2 * (2.0 / R_PERIGEE_FT - 1.0 / a))
-    y = np.array([R_PERIGEE_FT, 0.0, 0.0, vp], dtype=dtype)
-
-    def deriv(s):
-        r2 = s[0] * s[0] + s[1] * s[1]
-        r3 = r2 * np.sqrt(r2)
-        k = -mu / r3
-        return np.array([s[2], s[3], k * s[0], k * s[1]], dtype=dtype)
-
-    out = [y.astype(np.float64)]
-    for i in range(1, n_steps + 1):
-        k1 = deriv(y)
-        k2 = deriv(y + half * h * k1)
-        k3 = deriv(y + half * h * k2)
-        k4 = deriv(y + h * k3)
-        y = y + (h / six) * (k1 + two * k2 + two * k3 + k4)
-        if i % every == 0:
-            out.append(y.astype(np.float64))
-    return np.array(out)
-
-
-def kepler_position(t_s):
-    """Exact position (x, y) on the same orbit (start at perigee on +x), Newton on Kepler's eq."""
-    a = 0.5 * (R_PERIGEE_FT + R_APOGEE_FT)
-    e = (R_APOGEE_FT - R_PERIGEE_FT) / (R_APOGEE_FT + R_PERIGEE_FT)
-    n = math.sqrt(GM_FT3_S2 / a**3)
-    m = n * np.asarray(t_s, dtype=float)
-    ea = m.copy()
-    for _ in range(50):
-        ea = ea - (ea - e * np.sin(ea) - m) / (1.0 - e * np.cos(ea))
-    x = a * (np.cos(ea) - e)
-    y = a * math.sqrt(1.0 - e * e) * np.sin(ea)
-    return np.stack([x, y], axis=1)
-
-
 def study_rk4_precision(out, dt_s=10.0):
-    a = 0.5 * (R_PERIGEE_FT + R_APOGEE_FT)
-    half_period = math.pi * math.sqrt(a**3 / GM_FT3_S2)
-    n = int(half_period / dt_s)
-    every = 100
-    t = np.arange(0, n + 1, every) * dt_s
-    exact = kepler_position(t)
-    res = {}
-    for dtype in (np.float32, np.float64):
-        y = _two_body_rk4(dtype, dt_s, n, every)
-        res[np.dtype(dtype).name] = np.hypot(*(y[: len(t), :2] - exact).T)
+    t, exact, res, half_period, n = rk4_precision(dt_s)
     r = np.hypot(*exact.T)
     plt = _plt()
     fig, axs = plt.subplots(1, 2, figsize=(11, 4.5))
@@ -469,29 +378,9 @@ def study_rk4_precision(out, dt_s=10.0):
 # --- seed 000 Figures 6-7: energy constraint -----------------------------------------------------
 
 def study_energy_constraint(out, rho_p=0.121, rho_a=1.881, leak=2.0e-4, gain=2.0, orbits_off=75, orbits_on=10):
-    """Dimensionless (mu = 1, r0 = 1) planar orbit; the horizontal velocity from the angular-
-    momentum integral (Howe's Eq. 3.4), so the radial equation alone is integrated:
-    rho'' = H^2/rho^3 - 1/rho^2 - leak rho' - k E rho', E = rho'^2/2 + H^2/(2 rho^2) - 1/rho - E0.
-    ``leak`` is a small damping standing in for the analog integrators' error (which made
-    Howe's Figure 7 decay); the constraint term -k E rho' drives E to 0 (dE/dt = -k E rho'^2)."""
-    from scipy.integrate import solve_ivp
-
-    a = 0.5 * (rho_p + rho_a)
-    hmom = math.sqrt(2.0 * rho_a * rho_p / (rho_a + rho_p))  # H^2 = 2 r_a r_p / (r_a + r_p) with mu = 1
-    e0 = -1.0 / (2.0 * a)
-    period = 2.0 * math.pi * a**1.5
-    t_on = orbits_off * period
-
-    def rhs(t, y, k):
-        rho, rdot = y
-        en = 0.5 * rdot * rdot + hmom * hmom / (2 * rho * rho) - 1.0 / rho - e0
-        return [rdot, hmom * hmom / rho**3 - 1.0 / rho**2 - leak * rdot - k * en * rdot]
-
-    y0 = [rho_p, 0.0]
-    s1 = solve_ivp(rhs, (0, t_on), y0, args=(0.0,), rtol=1e-10, atol=1e-12, max_step=period / 400)
-    s2 = solve_ivp(rhs, (t_on, t_on + orbits_on * period), s1.y[:, -1], args=(gain,), rtol=1e-10, atol=1e-12,
-                   max_step=period / 400)
-    s6 = solve_ivp(rhs, (0, 3 * period), y0, args=(gain,), rtol=1e-10, atol=1e-12, max_step=period / 400)
+    """Howe's Figures 6-7 (sim_core.studies.howe_orbits.energy_constraint): the orbit with the
+    constraint from the start, and decaying without it until it is switched on."""
+    s1, s2, s6, t_on, period = energy_constraint(rho_p, rho_a, leak, gain, orbits_off, orbits_on)
     plt = _plt()
     fig, axs = plt.subplots(2, 1, figsize=(10, 6.5))
     axs[0].plot(s6.t, s6.y[0])
@@ -510,11 +399,6 @@ def study_energy_constraint(out, rho_p=0.121, rho_a=1.881, leak=2.0e-4, gain=2.0
     for ax in axs:
         ax.grid(alpha=0.3)
     p = _save(fig, out / "howe_energy_constraint.png")
-
-    def apogees(sol):
-        y = sol.y[0]
-        idx = [i for i in range(1, len(y) - 1) if y[i] >= y[i - 1] and y[i] >= y[i + 1] and y[i] > 1.0]
-        return sol.t[idx], y[idx]
 
     t_a1, a1 = apogees(s1)
     t_a2, a2 = apogees(s2)
