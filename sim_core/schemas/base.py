@@ -62,49 +62,43 @@ def _got(value) -> str:
     return repr(value)
 
 
+# pydantic's error types whose reason is one phrase and the value given
+_MUST_BE = {
+    "float_type": "a number", "float_parsing": "a number", "int_type": "a whole number",
+    "int_parsing": "a whole number", "int_from_float": "a whole number", "finite_number": "finite",
+    "string_type": "a string", "bool_type": "true or false", "model_type": "a table", "dict_type": "a table",
+    "model_attributes_type": "a table", "list_type": "a list",
+}
+# bound checks: the context key holding the bound, and the comparison said
+_BOUNDS = {"greater_than_equal": ("ge", ">="), "greater_than": ("gt", ">"), "less_than_equal": ("le", "<="),
+           "less_than": ("lt", "<")}
+
+
 def reason(error: dict) -> str:
-    """One pydantic error as today's reason text."""
+    """One pydantic error as the project's reason text."""
     kind, ctx, value = error["type"], error.get("ctx") or {}, error.get("input")
+    got = f"(got {_got(value)})"
     if kind == "missing":
         return "missing"
     if kind == "extra_forbidden":
         return "unknown key"
-    if kind in ("float_type", "int_type", "float_parsing", "int_parsing"):
-        what = "a whole number" if kind.startswith("int") else "a number"
-        return f"must be {what} (got {_got(value)})"
-    if kind == "int_from_float":
-        return f"must be a whole number (got {_got(value)})"
-    if kind == "finite_number":
-        return f"must be finite (got {_got(value)})"
-    if kind == "string_type":
-        return f"must be a string (got {_got(value)})"
-    if kind == "bool_type":
-        return f"must be true or false (got {_got(value)})"
-    if kind in ("model_type", "dict_type", "model_attributes_type"):
-        return f"must be a table (got {_got(value)})"
-    if kind == "list_type":
-        return f"must be a list (got {_got(value)})"
+    if kind in _MUST_BE:
+        return f"must be {_MUST_BE[kind]} {got}"
     if kind == "literal_error":
-        return f"must be one of {ctx.get('expected', '').replace(chr(39) + ' or ', chr(39) + ', ')} (got {_got(value)})"
-    if kind == "greater_than_equal":
-        return f"must be >= {_bound(ctx['ge'])} (got {_got(value)})"
-    if kind == "greater_than":
-        if ctx["gt"] == 0:
-            return f"must be positive (got {_got(value)})"
-        return f"must be > {_bound(ctx['gt'])} (got {_got(value)})"
-    if kind == "less_than_equal":
-        return f"must be <= {_bound(ctx['le'])} (got {_got(value)})"
-    if kind == "less_than":
-        return f"must be < {_bound(ctx['lt'])} (got {_got(value)})"
-    if kind == "multiple_of":
-        return f"must be a whole number (got {_got(value)})" if ctx.get("multiple_of") == 1 else error["msg"]
+        return f"must be one of {ctx.get('expected', '').replace(chr(39) + ' or ', chr(39) + ', ')} {got}"
+    if kind in _BOUNDS:
+        key, op = _BOUNDS[kind]
+        return f"must be positive {got}" if kind == "greater_than" and ctx[key] == 0 else \
+            f"must be {op} {_bound(ctx[key])} {got}"
+    if kind == "multiple_of" and ctx.get("multiple_of") == 1:
+        return f"must be a whole number {got}"
     if kind in ("too_short", "too_long"):
         lo, hi, n = ctx.get("min_length"), ctx.get("max_length"), ctx.get("actual_length")
         if lo is not None and lo == hi:
             return f"expected {lo} items, got {n}"
         return f"expected at least {lo} items, got {n}" if kind == "too_short" else f"expected at most {hi} items, got {n}"
     if kind in ("values_type", "base_type"):
-        return f"{error['msg']} (got {_got(value)})"
+        return f"{error['msg']} {got}"
     if kind in ("value_error", "assertion_error"):
         msg = error["msg"]
         for prefix in ("Value error, ", "Assertion failed, "):

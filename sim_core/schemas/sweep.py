@@ -44,18 +44,18 @@ class Range(FileModel):
         return int(math.floor((self.stop - self.start) / self.step + 1e-9)) + 1
 
 
-def _shape(value):
-    if isinstance(value, list):
-        return "list"
-    if isinstance(value, dict):
-        return "range"
-    return None
+def _tag_by_type(tags: dict):
+    """A union's branch chosen by the TOML value's type (so a wrong value gets one error, the
+    chosen branch's, not one per branch); None: no branch, the union's own error."""
+    def tag(value):
+        return next((name for kind, name in tags.items() if isinstance(value, kind)), None)
+    return tag
 
 
 Values = Annotated[
     Union[Annotated[list[float], Field(min_length=1, max_length=MAX_VALUES), Tag("list")],
           Annotated[Range, Tag("range")]],
-    Discriminator(_shape, custom_error_type="values_type",
+    Discriminator(_tag_by_type({list: "list", dict: "range"}), custom_error_type="values_type",
                   custom_error_message="must be a list of numbers or a table {start, stop, step | n}"),
 ]
 
@@ -87,17 +87,9 @@ class MonteCarlo(FileModel):
     dispersions: dict[str, Law] = Field(..., min_length=1, description='"SECTION.KEY" = {sigma = S} | {half_width = W}')
 
 
-def _base_shape(value):
-    if isinstance(value, str):
-        return "name"
-    if isinstance(value, dict):
-        return "table"
-    return None
-
-
 Base = Annotated[
     Union[Annotated[str, Tag("name")], Annotated[dict[str, Any], Tag("table")]],
-    Discriminator(_base_shape, custom_error_type="base_type",
+    Discriminator(_tag_by_type({str: "name", dict: "table"}), custom_error_type="base_type",
                   custom_error_message="must be a scenario name, a path, or an inline scenario table"),
 ]
 
