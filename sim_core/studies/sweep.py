@@ -46,13 +46,15 @@ import numpy as np
 from sim_core import variables as C
 from sim_core.resources import SWEEPS_DIR
 from sim_core.scenario import ScenarioError, read_toml, resolve_scenario_path, resolve_toml_path, scenario_from_dict
+from sim_core.schemas.base import validate
+from sim_core.schemas.sweep import KINDS, MAX_RUNS, MODELS, SweepFile  # noqa: F401 (MODELS: public here too)
+from sim_core.geometry import great_circle_point_rad, great_circle_ranges_nm  # noqa: F401 (public here too)
+from sim_core.tables import read_csv
 from sim_core.units import FT_PER_NM
 
-KINDS = ("footprint", "grid", "monte_carlo")
 # the most runs sent to a worker at once: a chunk's 3dof runs fly as one vectorized fan, whose
 # cost per run falls with its width (per run: 0.9 ms at 12 runs, 0.3 ms at 128, 0.2 ms at 512)
 FAN_CHUNK = 256
-MODELS = ("3dof", "hybrid")
 
 # results.csv columns after run_id and the input columns (which depend on the spec)
 OUTPUT_COLUMNS = (
@@ -94,40 +96,14 @@ class SweepSpec:
 # Spec parsing: everything is checked before a single run flies
 # ------------------------------------------------------------------------------------------------
 
-def _values(where, value):
-    """A list of numbers, or a table {start, stop, step} / {start, stop, n} (stop included)."""
+def _values(value):
+    """The values of a list or a range {start, stop, step | n} (stop included), as validated and
+    bounded by the spec's schema (sim_core/schemas/sweep.py)."""
     if isinstance(value, list):
-        if not value:
-            raise SweepError(f"{where}: empty list")
-        out = []
-        for i, v in enumerate(value):
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-                raise SweepError(f"{where}[{i}]: must be a finite number (got {v!r})")
-            out.append(float(v))
-        return out
-    if isinstance(value, dict):
-        extra = sorted(set(value) - {"start", "stop", "step", "n"})
-        if extra:
-            raise SweepError(f"{where}.{extra[0]}: unknown key (start, stop, step or n)")
-        for key in ("start", "stop"):
-            if key not in value:
-                raise SweepError(f"{where}.{key}: missing")
-        start, stop = float(value["start"]), float(value["stop"])
-        if ("step" in value) == ("n" in value):
-            raise SweepError(f"{where}: give step or n")
-        if "n" in value:
-            n = value["n"]
-            if isinstance(n, bool) or not isinstance(n, int) or n < 1:
-                raise SweepError(f"{where}.n: must be a whole number >= 1 (got {n!r})")
-            return [float(v) for v in np.linspace(start, stop, n)]
-        step = float(value["step"])
-        if step <= 0 or not math.isfinite(step):
-            raise SweepError(f"{where}.step: must be > 0 (got {step:g})")
-        if stop < start:
-            raise SweepError(f"{where}: stop must be >= start")
-        n = int(math.floor((stop - start) / step + 1e-9)) + 1
-        return [start + i * step for i in range(n)]
-    raise SweepError(f"{where}: must be a list of numbers or a table {{start, stop, step | n}}")
+        return [float(v) for v in value]
+    if value.n is not None:
+        return [float(v) for v in np.linspace(value.start, value.stop, value.n)]
+    return [value.start + i * value.step for i in range(value.count())]
 
 
 def _split_key(where, dotted):
@@ -173,14 +149,13 @@ def _load_base(spec_doc, spec_dir):
 
 
 def _footprint_runs(table, base):
-    extra = sorted(set(table) - {"bank_deg", "alpha_deg"})
-    if extra:
-        raise SweepError(f"footprint.{extra[0]}: unknown key (bank_deg, alpha_deg)")
-    if not table:
+    if table.bank_deg is None and table.alpha_deg is None:
         raise SweepError("footprint: give bank_deg and/or alpha_deg")
     ini = base.get("initial", {})
-    banks = _values("footprint.bank_deg", table["bank_deg"]) if "bank_deg" in table else [float(ini.get("bank_deg", 0.0))]
-    alphas = _values("footprint.alpha_deg", table["alpha_deg"]) if "alpha_deg" in table else [float(ini.get("alpha_deg", 0.0))]
+    banks = _values(table.bank_deg) if table.bank_deg is not None else [float(ini.get("bank_deg", 0.0))]
+    alphas = _values(table.alpha_deg) if table.alpha_deg is not None else [float(ini.get("alpha_deg", 0.0))]
+    if len(alphas) * len(banks) > MAX_RUNS:
+        raise SweepError(f"footprint: {len(alphas) * len(banks):,} runs; at most {MAX_RUNS:,}")
     columns = ("alpha_deg", "bank_deg")
     combos = [{"alpha_deg": a, "bank_deg": b} for a in alphas for b in banks]
 
@@ -200,7 +175,9 @@ def _grid_runs(table, base):
     lists = {}
     for dotted, value in table.items():
         _split_key(f"grid.{dotted}", dotted)
-        lists[dotted] = _values(f"grid.\"{dotted}\"", value)
+        lists[dotted] = _values(value)
+    if math.prod(len(v) for v in lists.values()) > MAX_RUNS:
+        raise SweepError(f"grid: {math.prod(len(v) for v in lists.values()):,} runs; at most {MAX_RUNS:,}")
     columns = tuple(lists)
     combos = [dict(zip(columns, values)) for values in itertools.product(*lists.values())]
 
@@ -212,34 +189,15 @@ def _grid_runs(table, base):
 
 
 def _monte_carlo_runs(table, base):
-    extra = sorted(set(table) - {"n", "seed", "dispersions"})
-    if extra:
-        raise SweepError(f"monte_carlo.{extra[0]}: unknown key (n, seed, dispersions)")
-    n, seed = table.get("n"), table.get("seed")
-    if isinstance(n, bool) or not isinstance(n, int) or n < 1:
-        raise SweepError(f"monte_carlo.n: must be a whole number >= 1 (got {n!r})")
-    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-        raise SweepError(f"monte_carlo.seed: must be a whole number >= 0 (got {seed!r})")
-    disp = table.get("dispersions")
-    if not isinstance(disp, dict) or not disp:
-        raise SweepError("monte_carlo.dispersions: give at least one \"SECTION.KEY\" = {sigma = ...}")
+    n, seed = table.n, table.seed
     laws = []
-    for dotted, law in disp.items():
+    for dotted, law in table.dispersions.items():
         where = f"monte_carlo.dispersions.\"{dotted}\""
         _split_key(where, dotted)
-        if not isinstance(law, dict):
-            raise SweepError(f"{where}: must be a table {{sigma = S}} or {{half_width = W}} (optional mean)")
-        extra = sorted(set(law) - {"sigma", "half_width", "mean"})
-        if extra:
-            raise SweepError(f"{where}.{extra[0]}: unknown key (sigma, half_width, mean)")
-        if ("sigma" in law) == ("half_width" in law):
-            raise SweepError(f"{where}: give sigma (normal) or half_width (uniform)")
-        kind = "normal" if "sigma" in law else "uniform"
-        width = law["sigma"] if kind == "normal" else law["half_width"]
-        if isinstance(width, bool) or not isinstance(width, (int, float)) or not width >= 0:
-            raise SweepError(f"{where}: width must be a number >= 0 (got {width!r})")
-        if "mean" in law:
-            mean = law["mean"]
+        kind = "normal" if law.sigma is not None else "uniform"
+        width = law.sigma if kind == "normal" else law.half_width
+        if law.mean is not None:
+            mean = law.mean
         else:
             mean = _get(base, dotted)
             if mean is None:
@@ -273,25 +231,18 @@ def spec_from_dict(spec_doc: dict, name="sweep", spec_dir: Path | None = None) -
     """Parse and validate a sweep spec: every run's scenario is checked here."""
     if not isinstance(spec_doc, dict):
         raise SweepError("spec: must be a TOML table")
-    known = {"title", "base", "kind", "model", "save_telemetry"} | set(KINDS)
-    for key in spec_doc:
-        if key not in known:
-            raise SweepError(f"{key}: unknown key (title, base, kind, model, save_telemetry, {', '.join(KINDS)})")
-    kind = spec_doc.get("kind")
-    if kind not in KINDS:
-        raise SweepError(f"kind: must be one of {', '.join(KINDS)} (got {kind!r})")
+    f, errors = validate(SweepFile, spec_doc)
+    if errors:
+        raise SweepError("\n".join(errors))
+    kind = f.kind
     others = [k for k in KINDS if k != kind and k in spec_doc]
     if others:
         raise SweepError(f"[{others[0]}]: this spec is of kind {kind!r}; remove [{others[0]}]")
-    table = spec_doc.get(kind)
-    if not isinstance(table, dict):
+    table = getattr(f, kind)
+    if table is None:
         raise SweepError(f"[{kind}]: section missing")
-    model = spec_doc.get("model", "3dof")
-    if model not in MODELS:
-        raise SweepError(f"model: must be one of {', '.join(MODELS)} (got {model!r})")
-    save = spec_doc.get("save_telemetry", False)
-    if not isinstance(save, bool):
-        raise SweepError(f"save_telemetry: must be true or false (got {save!r})")
+    model = f.model or "3dof"
+    save = bool(f.save_telemetry)
     base, base_name = _load_base(spec_doc, spec_dir)
     if not isinstance(base, dict):
         raise SweepError("base: must be a table")
@@ -339,41 +290,6 @@ def load_spec(path_or_name) -> SweepSpec:
 # ------------------------------------------------------------------------------------------------
 # One run (in a worker)
 # ------------------------------------------------------------------------------------------------
-
-def great_circle_ranges_nm(lat0_deg, lon0_deg, heading0_deg, lat_deg, lon_deg, radius_ft):
-    """(downrange, crossrange) of points from a start point and heading (from east toward
-    north), on a sphere: along and across the start's great circle; crossrange > 0 to the left.
-    Given a track (arrays, in time order), downrange is unwrapped along it, so an entry that flies
-    more than half-way round the Earth keeps counting up."""
-    from sim_core.digital.fan import great_circle_basis
-
-    la, lo = np.radians(np.asarray(lat_deg, dtype=float)), np.radians(np.asarray(lon_deg, dtype=float))
-    p0, d = great_circle_basis(lat0_deg, lon0_deg, heading0_deg)
-    pole = np.cross(p0, d)
-    p = np.stack([np.cos(la) * np.cos(lo), np.cos(la) * np.sin(lo), np.sin(la)], axis=-1)
-    cross = np.arcsin(np.clip(p @ pole, -1.0, 1.0))
-    down = np.arctan2(p @ d, p @ p0)
-    if down.ndim:
-        down = np.unwrap(down)
-    scale = radius_ft / FT_PER_NM
-    if down.ndim:
-        return down * scale, cross * scale
-    return float(down) * scale, float(cross) * scale
-
-
-def great_circle_point_rad(lat0_deg, lon0_deg, heading0_deg, lat_deg, lon_deg):
-    """(downrange, crossrange) angles of one point, as great_circle_ranges_nm measures them, in
-    plain floats: a results row wants one point, and numpy's call overhead on 3-vectors was a
-    quarter of a fan run's cost."""
-    from sim_core.digital.fan import great_circle_basis
-
-    (ax, ay, az), (dx, dy, dz) = (tuple(map(float, v)) for v in great_circle_basis(lat0_deg, lon0_deg, heading0_deg))
-    la, lo = math.radians(lat_deg), math.radians(lon_deg)
-    px, py, pz = math.cos(la) * math.cos(lo), math.cos(la) * math.sin(lo), math.sin(la)
-    nx, ny, nz = ay * dz - az * dy, az * dx - ax * dz, ax * dy - ay * dx  # the circle's pole
-    cross = math.asin(min(1.0, max(-1.0, px * nx + py * ny + pz * nz)))
-    return math.atan2(px * dx + py * dy + pz * dz, px * ax + py * ay + pz * az), cross
-
 
 def _output_row(final, peaks, end_reason, end_time_s, downrange_nm, crossrange_nm) -> dict:
     return {
@@ -442,7 +358,7 @@ def _fly_chunk(items, keep_rows):
     tests/studies/test_sweep.py::test_rows_flown_with_telemetry_agree_with_the_fan_rows)."""
     if keep_rows:
         return [fly_run(i, d, keep_rows) for i, d in items]
-    from sim_core.digital.fan import fan_key, fly_scenarios
+    from sim_core.studies.fan_runs import fan_key, fly_scenarios
 
     out = {}
     groups = {}
@@ -481,35 +397,12 @@ def _row_cells(spec, run: Run, out: dict):
 
 def read_results(path) -> list[dict]:
     """results.csv as a list of dicts (numbers as floats, run_id as int, end_reason as str).
-    A torn last line (a kill mid-write) or a malformed row is dropped."""
+    A torn last line (a kill mid-write) is set aside, to be flown again; a malformed row is an
+    error naming the file and line (sim_core.tables), never dropped."""
     path = Path(path)
-    with open(path, newline="") as f:
-        text = f.read()
-    lines = text.splitlines(keepends=True)
-    if lines and not lines[-1].endswith("\n"):
-        lines = lines[:-1]
-    reader = csv.reader(lines)
-    try:
-        header = next(reader)
-    except StopIteration:
+    if path.stat().st_size == 0:
         return []
-    out = []
-    for cells in reader:
-        if len(cells) != len(header):
-            continue
-        try:
-            row = {}
-            for k, v in zip(header, cells):
-                if k == "run_id":
-                    row[k] = int(v)
-                elif k == "end_reason":
-                    row[k] = v
-                else:
-                    row[k] = float(v)
-        except ValueError:
-            continue
-        out.append(row)
-    return out
+    return read_csv(path, text_columns=("end_reason",), int_columns=("run_id",), allow_torn_last_line=True).rows()
 
 
 def _read_header(path):
