@@ -3,7 +3,8 @@
 
     python run_sim.py                      the real-time cockpit server (same as `serve`)
     python run_sim.py serve [--host 127.0.0.1] [--port 8000] [--viser-port 8080] [--no-browser]
-                            [--token TOKEN] [--scenario nominal] [--runs-dir runs]
+                            [--token TOKEN | --token-file PATH] [--allowed-origin URL ...]
+                            [--rate-limit 200] [--scenario nominal] [--runs-dir runs]
     python run_sim.py batch SCENARIO --out DIR
     python run_sim.py replay RUN_DIR/journal.jsonl --out DIR
     python run_sim.py sweep SPEC --out DIR [--workers N | --scheduler tcp://HOST:PORT] [--resume]
@@ -85,7 +86,7 @@ def _report(args):
 def _serve(args):
     from pathlib import Path
 
-    from cockpit.server import ServerConfig, serve
+    from cockpit.server import ServerConfig, resolve_token, serve
 
     from sim_core.scenario import SCENARIOS_DIR
 
@@ -93,7 +94,8 @@ def _serve(args):
         raise ValueError(f"--scenario: no scenario {args.scenario!r} in assets/scenarios/")
     config = ServerConfig(host=args.host, port=args.port,
                           viser_port=None if args.viser_port is None or args.viser_port < 0 else args.viser_port,
-                          token=args.token, scenario=args.scenario,
+                          token=resolve_token(args.token, args.token_file), scenario=args.scenario,
+                          allowed_origins=tuple(args.allowed_origin), rate_limit_per_s=args.rate_limit,
                           runs_dir=None if args.no_record else Path(args.runs_dir), slice_ms=args.slice_ms,
                           test_hooks=args.test_hooks, **({"predictor": False} if args.no_predictor else {}))
     return serve(config, open_browser=not args.no_browser, log_level=args.log_level)
@@ -106,7 +108,16 @@ def _add_serve_args(p):
     p.add_argument("--no-browser", action="store_true", help="do not open the pilot page in a browser")
     p.add_argument("--no-predictor", action="store_true",
                    help="without the predictor display's background worker (as TRFCS_PREDICTOR=0)")
-    p.add_argument("--token", default=None, help="the instructor token (default: generated with secrets)")
+    p.add_argument("--token", default=None, help="the instructor token (default: generated with secrets; "
+                   "visible in the process list: prefer --token-file or TRFCS_TOKEN)")
+    p.add_argument("--token-file", default=None, metavar="PATH", help="read the instructor token from PATH's first line")
+    p.add_argument("--allowed-origin", action="append", default=[], metavar="URL",
+                   help="accept websockets from pages of this origin too (a reverse proxy: https://sim.example); repeatable")
+    from cockpit.limits import DEFAULT_RATE_PER_S
+
+    p.add_argument("--rate-limit", type=float, default=DEFAULT_RATE_PER_S, metavar="MSGS_PER_S",
+                   help=f"messages a second one connection may send ({DEFAULT_RATE_PER_S:g}; past it they are "
+                        "dropped; 0: no limit)")
     p.add_argument("--scenario", default="nominal", help="scenario name in assets/scenarios/ (nominal)")
     p.add_argument("--runs-dir", default="runs", help="where live sessions are recorded (runs/)")
     p.add_argument("--no-record", action="store_true", help=argparse.SUPPRESS)

@@ -37,6 +37,7 @@ TIC, a new scenario and the start or end of a replay. So a resume never fast-for
 from __future__ import annotations
 
 import datetime as _dt
+import logging
 import math
 import os
 import queue
@@ -50,6 +51,8 @@ import numpy as np
 
 from sim_core.dos.timing import TICKS_PER_S
 
+log = logging.getLogger("cockpit.pacing")
+
 DEFAULT_SLICE_MS = 12.5
 DEFAULT_MAX_LAG_SLICES = 4
 IDLE_PUBLISH_S = 0.05  # out of OP the frame (frozen) is republished at 20 Hz
@@ -57,6 +60,14 @@ CORE_NICE = -10  # the core thread's nice value when the OS allows it (0: leave 
 WINDOW = 4096
 HIST_BIN_S = 1e-4
 HIST_BINS = 1000  # lateness samples kept for the percentiles (~50 s at 80 Hz)
+# commands waiting for the core thread: each websocket connection has at most one in flight
+# (the server awaits it before reading the next message), the pilot's inputs are coalesced,
+# so this is reached only by a fault; past it a command is refused (CoreBusy), never queued
+COMMAND_QUEUE_MAX = 256
+
+
+class CoreBusy(RuntimeError):
+    """The core's command queue is full: the command is refused, nothing is queued."""
 
 
 def wall_clock() -> float:
@@ -227,7 +238,7 @@ class Pacer:
         self.slice_ms = slice_ms
         self.max_lag_s = max_lag_slices * self.slice_s
         self.stats = PacingStats(self.slice_s)
-        self.commands: queue.Queue = queue.Queue()
+        self.commands: queue.Queue = queue.Queue(maxsize=COMMAND_QUEUE_MAX)
         self.on_error = on_error
         self._stop = threading.Event()
         self._thread = None
@@ -238,17 +249,24 @@ class Pacer:
         self.seq = 0
         self.nice = nice
         self.priority_note = "normal"
+        self.on_exit = None  # called in the core thread when its loop ends (Core.stop: close the session)
 
     # -- thread control ---------------------------------------------------------------------
     def start(self):
         self._thread = threading.Thread(target=self._run, name="trfcs-core", daemon=True)
         self._thread.start()
 
-    def stop(self, timeout: float = 5.0):
+    def stop(self, timeout: float = 5.0) -> bool:
+        """Ask the core thread to stop and wait up to ``timeout`` for it: True once it has
+        ended (or never started), False if it is still running (e.g. inside a long seek)."""
         self._stop.set()
-        self.commands.put(None)
+        try:
+            self.commands.put_nowait(None)  # wakes a timed wait; a full queue is drained anyway
+        except queue.Full:
+            pass
         if self._thread is not None:
             self._thread.join(timeout)
+        return not self.alive
 
     @property
     def alive(self) -> bool:
@@ -259,7 +277,10 @@ class Pacer:
         if self._stop.is_set():
             fut.set_exception(RuntimeError("the core is stopped"))
             return fut
-        self.commands.put((fn, fut))
+        try:
+            self.commands.put_nowait((fn, fut))
+        except queue.Full:
+            fut.set_exception(CoreBusy(f"the core is busy ({COMMAND_QUEUE_MAX} commands waiting): try again"))
         return fut
 
     # -- the loop ---------------------------------------------------------------------------
@@ -287,7 +308,9 @@ class Pacer:
             fut.set_exception(exc)
 
     def _drain(self):
-        while True:
+        # at most a queue's worth per step: commands arriving meanwhile wait for the next one,
+        # so a stream of them cannot keep the loop from flying
+        for _ in range(COMMAND_QUEUE_MAX):
             try:
                 item = self.commands.get_nowait()
             except queue.Empty:
@@ -340,9 +363,25 @@ class Pacer:
                     self.on_error(exc, traceback.format_exc())
                 try:
                     self.driver.fault(f"core loop error: {exc!r}")
-                except Exception:
-                    pass
+                except Exception:  # a driver's fault() should not raise; if it does, say so and go on
+                    log.exception("the driver's fault() raised")
                 self._wait_until(wall_clock() + IDLE_PUBLISH_S)
+        self._fail_waiting()
+        if self.on_exit is not None:
+            try:
+                self.on_exit()
+            except Exception:
+                log.exception("the core's on_exit failed")
+
+    def _fail_waiting(self):
+        """Commands still queued when the loop ends are refused, not left waiting forever."""
+        while True:
+            try:
+                item = self.commands.get_nowait()
+            except queue.Empty:
+                return
+            if item is not None and item[1].set_running_or_notify_cancel():
+                item[1].set_exception(RuntimeError("the core is stopped"))
 
     def _step(self):
         self._drain()
@@ -387,4 +426,4 @@ class Pacer:
             self.reanchor(now=now, overrun_lag=late)
 
 
-__all__ = ["LatestSlot", "Pacer", "PacingStats", "slice_ticks", "timestamp", "wall_clock"]
+__all__ = ["COMMAND_QUEUE_MAX", "CoreBusy", "LatestSlot", "Pacer", "PacingStats", "slice_ticks", "timestamp", "wall_clock"]

@@ -9,9 +9,13 @@ client has one sender task with a one-slot telemetry mailbox (a slow client gets
 frame, never a backlog) and an ordered queue for everything else (replies, print-out, status).
 
 Safety: binds 127.0.0.1 by default; HTTP and websocket requests must carry a Host header naming
-this server (DNS rebinding) and a websocket ``Origin``, when present, must be this server's own
-(absent is allowed: non-browser clients); the instructor role needs the token (constant-time
-compare); files are served only from web/ and, to the instructor, from the run folders.
+this server (DNS rebinding) and a websocket ``Origin``, when present, must be the page's own
+server or an ``--allowed-origin`` (absent is allowed: non-browser clients): cockpit/origins.py;
+the instructor role needs the token (constant-time compare; never logged); files are served
+only from web/ and, to the instructor, from the run folders. What one client can cost is bounded
+(cockpit/limits.py): a message rate per connection, the pilot's inputs coalesced to the newest
+value per input per frame, status answered from the last one published, and the core's command
+queue bounded (cockpit/pacing.py).
 """
 
 from __future__ import annotations
@@ -19,9 +23,11 @@ from __future__ import annotations
 import asyncio
 import contextlib
 import dataclasses
+import functools
 import hmac
 import logging
 import os
+import re
 import secrets
 import sys
 import time
@@ -29,10 +35,13 @@ from collections import deque
 from pathlib import Path
 
 from fastapi import FastAPI, HTTPException, WebSocket, WebSocketDisconnect
-from fastapi.responses import FileResponse, HTMLResponse, JSONResponse
+from fastapi.responses import FileResponse, HTMLResponse, Response
 from fastapi.staticfiles import StaticFiles
 
 from cockpit import protocol as P
+from cockpit.limits import DEFAULT_BURST, DEFAULT_RATE_PER_S, InputCoalescer, RateLimit
+from cockpit.origins import Origins, station_urls
+from cockpit.pacing import CoreBusy
 from cockpit.session import RUN_FILES, Core, list_runs, resolve_run, scenario_names
 from sim_core import __version__
 from sim_core.dos.mode_control import BUTTONS, ModeError
@@ -66,7 +75,8 @@ class ServerConfig:
     status_interval_s: float = 1.0
     test_hooks: bool = False
     web_dir: Path = WEB_DIR
-    allowed_origins: tuple = ()
+    allowed_origins: tuple = ()  # --allowed-origin: page origins (a reverse proxy) besides the server's own
+    rate_limit_per_s: float = DEFAULT_RATE_PER_S  # messages a second per connection (<= 0: no limit)
     # the predictor display's feed (cockpit/predictor.py); TRFCS_PREDICTOR=0 turns it off
     predictor: bool = dataclasses.field(default_factory=lambda: _env_on("TRFCS_PREDICTOR"))
     predictor_interval_s: float = 0.45  # cockpit.predictor.DEFAULT_INTERVAL_S
@@ -74,6 +84,8 @@ class ServerConfig:
     def __post_init__(self):
         if self.token is None:
             self.token = secrets.token_urlsafe(18)
+        self.allowed_origins = tuple(self.allowed_origins)
+        self.origins  # noqa: B018 - a bad --allowed-origin is refused now, not at the first request
 
     @property
     def loopback(self) -> bool:
@@ -92,10 +104,41 @@ class ServerConfig:
     def instructor_url(self) -> str:
         return f"http://{self.url_host()}:{self.port}/instructor?token={self.token}"
 
-    def allowed_origin_set(self) -> set:
-        hosts = set(LOOPBACK) | {"[::1]"} | {self.url_host()}
-        out = {f"http://{h}:{self.port}" for h in hosts} | {f"https://{h}:{self.port}" for h in hosts}
-        return out | set(self.allowed_origins)
+    @functools.cached_property
+    def origins(self) -> Origins:
+        return Origins(self.host, self.port, self.allowed_origins)
+
+    def network_urls(self) -> list[tuple[str, str]]:
+        """(pilot, instructor) URLs for a second computer: every address of the machine when
+        bound to a wildcard (cockpit/origins.py); none on loopback."""
+        return station_urls(self.host, self.port, self.token)
+
+
+TOKEN_ENV = "TRFCS_TOKEN"
+
+
+def resolve_token(token: str | None = None, token_file: str | None = None, environ=os.environ) -> str | None:
+    """The instructor token from ``--token``, ``--token-file PATH`` (its first line, stripped;
+    not on the command line, so not in the process list) or the environment variable
+    ``TRFCS_TOKEN``, in that order; None (generate one) when none is given. ValueError for
+    both flags at once, an unreadable or empty file, or an empty token."""
+    if token is not None and token_file is not None:
+        raise ValueError("--token and --token-file: give one of them")
+    if token_file is not None:
+        try:
+            with open(token_file, encoding="utf-8") as f:
+                token = f.readline().strip()
+        except (OSError, UnicodeDecodeError) as exc:
+            raise ValueError(f"--token-file {token_file!r}: {exc.__class__.__name__}: {exc.strerror or exc}") from None
+        if not token:
+            raise ValueError(f"--token-file {token_file!r}: the file's first line is empty")
+    elif token is None and environ.get(TOKEN_ENV) is not None:
+        token = environ[TOKEN_ENV].strip()
+        if not token:
+            raise ValueError(f"{TOKEN_ENV} is set but empty")
+    if token is not None and not token:
+        raise ValueError("--token: empty")
+    return token
 
 
 def _env_on(name: str, default: str = "1") -> bool:
@@ -103,21 +146,21 @@ def _env_on(name: str, default: str = "1") -> bool:
 
 
 class HostCheck:
-    """ASGI middleware: refuse a request whose Host header is not this server (DNS rebinding),
-    HTTP with 400, a websocket before its handshake (403)."""
+    """ASGI middleware: refuse a request whose Host header is not this server (DNS rebinding;
+    the rule: cockpit.origins.Origins.host_allowed), HTTP with 400, a websocket before its
+    handshake (403)."""
 
     def __init__(self, app, config: ServerConfig):
         self.app, self.config = app, config
 
     async def __call__(self, scope, receive, send):
-        if scope["type"] in ("http", "websocket") and self.config.loopback:
+        if scope["type"] in ("http", "websocket"):
             host = ""
             for k, v in scope.get("headers", ()):
                 if k == b"host":
                     host = v.decode("latin-1")
                     break
-            name = host.rsplit(":", 1)[0] if not host.startswith("[") else host.split("]")[0] + "]"
-            if name.strip("[]") not in LOOPBACK:
+            if not self.config.origins.host_allowed(host):
                 if scope["type"] == "http":
                     await send({"type": "http.response.start", "status": 400,
                                 "headers": [(b"content-type", b"text/plain")]})
@@ -129,8 +172,10 @@ class HostCheck:
 
 
 class Client:
-    def __init__(self, ws: WebSocket, role: str, cid: int, requested: str):
+    def __init__(self, ws: WebSocket, role: str, cid: int, requested: str,
+                 rate_per_s: float = DEFAULT_RATE_PER_S):
         self.ws, self.role, self.id, self.requested = ws, role, cid, requested
+        self.limit = RateLimit(rate_per_s, max(DEFAULT_BURST, 2 * rate_per_s))
         self.telemetry: str | None = None
         self.footprint: str | None = None  # the newest predictor footprint (latest-wins, like telemetry)
         self.control: deque = deque()
@@ -197,6 +242,9 @@ class Hub:
         self._frame_pending = False
         self._last_seq = -1
         self.last_status: dict = {}
+        self.last_status_text = P.dumps({"type": "status", "error": "starting"})  # what GET /api/status answers
+        # the pilot's inputs: the newest value per input, to the core at most once per frame
+        self.inputs = InputCoalescer(self._apply_inputs, self._reply_input, self._frame_period_s)
         self.scene3d = None
         self.frames_out = 0
         self._status_soon = False
@@ -289,6 +337,7 @@ class Hub:
         except Exception as exc:
             st = {"type": "status", "error": f"core not answering: {exc!r}"}
         self.last_status = st
+        self.last_status_text = P.dumps(st)
         self.broadcast(st)
 
     async def status_loop(self):
@@ -321,7 +370,7 @@ class Hub:
         await self.send_status()
 
     def add(self, ws, role, requested) -> Client:
-        c = Client(ws, role, self._next_id, requested)
+        c = Client(ws, role, self._next_id, requested, self.config.rate_limit_per_s)
         self._next_id += 1
         self.clients[c.id] = c
         if role == "pilot":
@@ -355,6 +404,9 @@ class Hub:
                 return c.put(_error(f"{kind}: the pilot's control: take over first (takeover)", id=mid))
         if kind == "debug" and not self.config.test_hooks:
             return c.put(_error("debug: test hooks are off (serve --test-hooks)", id=mid))
+        if kind in ("slider", "control"):  # answered when the coalesced value reaches the core
+            return self.inputs.put(kind, msg.name if kind == "slider" else "mode",
+                                   msg.value if kind == "slider" else msg.mode, c, mid)
         core = self.core
         try:
             if kind == "ping":
@@ -371,10 +423,6 @@ class Hub:
                 result = await self.core_call(lambda: core.cmd_button(msg.name))
             elif kind == "tic":
                 result = await self.core_call(lambda: core.cmd_tic(dict(msg.values)))
-            elif kind == "slider":
-                result = await self.core_call(lambda: core.cmd_slider(msg.name, msg.value))
-            elif kind == "control":
-                result = await self.core_call(lambda: core.cmd_control(msg.mode))
             elif kind == "failure":
                 result = await self.core_call(lambda: core.cmd_failure(msg.name, msg.jet, msg.clear))
             elif kind == "time_scale":
@@ -396,21 +444,42 @@ class Hub:
                 result = await self.core_call(lambda: core.cmd_debug(msg.action))
             else:  # pragma: no cover - the parser knows every type
                 return c.put(_error(f"{kind}: not handled", id=mid))
-        except ModeError as exc:
-            return c.put(_error(f"{kind}: {'; '.join(exc.messages)}", id=mid))
-        except ScenarioError as exc:
-            fields = _fields_of(str(exc))
-            return c.put(_error(f"{kind} refused: {'; '.join(str(exc).splitlines())}", fields, id=mid))
-        except (ValueError, KeyError) as exc:
-            return c.put(_error(f"{kind}: {exc}", id=mid))
-        except asyncio.TimeoutError:
-            return c.put(_error(f"{kind}: the core did not answer in time", id=mid))
         except Exception as exc:  # never let one message take the server down
-            log.exception("command %s failed", kind)
-            return c.put(_error(f"{kind}: failed: {exc!r}", id=mid))
+            return c.put(_refusal(kind, exc, mid))
         c.put({"type": "ack", "of": kind, "id": mid, "result": result})
         if kind in ("button", "tic", "time_scale", "control", "failure", "scenario", "replay"):
             self.status_soon()
+
+    # -- the pilot's inputs, coalesced (cockpit/limits.py) ---------------------------------------
+    def _frame_period_s(self) -> float:
+        st = self.last_status
+        try:
+            return float(st["dlt_s"]) / float(st["time_scale"])
+        except (KeyError, TypeError, ValueError, ZeroDivisionError):
+            return 0.05
+
+    async def _apply_inputs(self, items):
+        core = self.core
+        return await self.core_call(lambda: core.cmd_inputs(items))
+
+    def _reply_input(self, c: Client, mid, kind: str, ok: bool, result):
+        if not ok:
+            c.put(_refusal(kind, result, mid))
+            return
+        c.put({"type": "ack", "of": kind, "id": mid, "result": result})
+        if kind == "control":
+            self.status_soon()
+
+    def check_rate(self, c: Client) -> bool:
+        """A message of c within its rate limit? Past it, the message is dropped and c is told
+        at most once a second how many were."""
+        if c.limit.allow():
+            return True
+        n = c.limit.report_due()
+        if n:
+            c.put(_error(f"rate limit: more than {c.limit.rate:g} messages a second from this connection; "
+                         f"{n} dropped (unparsed, unanswered) since the last report", None))
+        return False
 
 
     async def _predictor_debug(self, action: str) -> dict:
@@ -425,6 +494,22 @@ class Hub:
             self.predictor.set_enabled(action == "predictor_on")
             return self.predictor.status()
         raise ValueError(f"debug {action!r}")
+
+
+def _refusal(kind: str, exc: BaseException, mid) -> dict:
+    """The error that answers a command the core (or the server) refused with exc."""
+    if isinstance(exc, ModeError):
+        return _error(f"{kind}: {'; '.join(exc.messages)}", id=mid)
+    if isinstance(exc, ScenarioError):
+        return _error(f"{kind} refused: {'; '.join(str(exc).splitlines())}", _fields_of(str(exc)), id=mid)
+    if isinstance(exc, (ValueError, KeyError)):
+        return _error(f"{kind}: {exc}", id=mid)
+    if isinstance(exc, asyncio.TimeoutError):
+        return _error(f"{kind}: the core did not answer in time", id=mid)
+    if isinstance(exc, CoreBusy):
+        return _error(f"{kind}: {exc}", id=mid)
+    log.error("command %s failed", kind, exc_info=exc)
+    return _error(f"{kind}: failed: {exc!r}", id=mid)
 
 
 def _error(reason: str, fields: dict | None = None, id=None) -> dict:
@@ -490,11 +575,14 @@ def create_app(config: ServerConfig | None = None) -> FastAPI:
             hub.predictor.start()
         state.update(core=core, hub=hub)
         app.state.core, app.state.hub, app.state.config = core, hub, config
+        hub.inputs.start()
+        await hub.send_status()  # GET /api/status has a status to answer before the first second
         task = asyncio.create_task(hub.status_loop())
         try:
             yield
         finally:
             task.cancel()
+            await hub.inputs.stop()
             for c in list(hub.clients.values()):
                 hub.remove(c)
             if hub.predictor is not None:
@@ -522,8 +610,8 @@ def create_app(config: ServerConfig | None = None) -> FastAPI:
 
     @app.get("/api/status")
     async def api_status():
-        hub = state["hub"]
-        return JSONResponse(P._clean(await hub.status()))
+        # the last status published (1 Hz and soon after a change): a poller never reaches the core
+        return Response(state["hub"].last_status_text, media_type="application/json")
 
     def _check_token(token: str | None):
         if not token or not hmac.compare_digest(token.encode(), config.token.encode()):
@@ -550,8 +638,7 @@ def create_app(config: ServerConfig | None = None) -> FastAPI:
 
     @app.websocket("/ws")
     async def ws_endpoint(ws: WebSocket):
-        origin = ws.headers.get("origin")
-        if origin is not None and origin not in config.allowed_origin_set():
+        if not config.origins.origin_allowed(ws.headers.get("origin"), ws.headers.get("host")):
             await ws.close(code=1008)  # before accept: the handshake is refused (HTTP 403)
             return
         role = ws.query_params.get("role", "observer")
@@ -580,6 +667,8 @@ def create_app(config: ServerConfig | None = None) -> FastAPI:
                 msg = await ws.receive()
                 if msg["type"] == "websocket.disconnect":
                     break
+                if not hub.check_rate(c):
+                    continue
                 data = msg.get("text")
                 if data is None:
                     data = msg.get("bytes") or b""
@@ -596,7 +685,46 @@ def create_app(config: ServerConfig | None = None) -> FastAPI:
 
     if web.is_dir():
         app.mount("/static", StaticFiles(directory=web), name="static")
-    return HostCheck(app, config) if config.loopback else app
+    return HostCheck(app, config)
+
+
+class _TokenRedactor(logging.Filter):
+    """Replaces the instructor token (and any ``token=`` query value) in a log record."""
+
+    def __init__(self, token: str):
+        super().__init__()
+        self.token = token
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        try:
+            text = record.getMessage()
+        except Exception:  # a malformed record: leave it to logging's own error report
+            return True
+        clean = _TOKEN_QUERY.sub(r"\1token=[redacted]", text)
+        if self.token:
+            clean = clean.replace(self.token, "[redacted]")
+        if clean != text:
+            record.msg, record.args = clean, ()
+        return True
+
+
+_TOKEN_QUERY = re.compile(r"([?&])token=[^&\s\"']*")
+LOGGERS_REDACTED = ("uvicorn", "uvicorn.access", "uvicorn.error", "uvicorn.asgi", "websockets", "cockpit", "fastapi")
+
+
+def redact_token_in_logs(token: str):
+    """Install the redactor on the loggers a request line or an error could reach (after
+    uvicorn has configured its logging: its Config does that)."""
+    redactor = _TokenRedactor(token)
+    for name in LOGGERS_REDACTED:
+        lg = logging.getLogger(name)
+        if not any(isinstance(f, _TokenRedactor) for f in lg.filters):
+            lg.addFilter(redactor)
+    # and on their handlers (and the root's), which also see the records of child loggers
+    for name in (*LOGGERS_REDACTED, None):
+        for handler in logging.getLogger(name).handlers:
+            if not any(isinstance(f, _TokenRedactor) for f in handler.filters):
+                handler.addFilter(redactor)
 
 
 def make_uvicorn_config(app, config: ServerConfig, log_level="warning"):
@@ -615,8 +743,18 @@ def serve(config: ServerConfig, open_browser: bool = False, log_level: str = "wa
 
     app = create_app(config)
     server = uvicorn.Server(make_uvicorn_config(app, config, log_level))
+    redact_token_in_logs(config.token)  # uvicorn's access log would show /ws?...&token=...
+    # the one place the token is printed: the instructor's URLs, once, at start
     print(f"pilot cockpit:      {config.pilot_url}")
     print(f"instructor station: {config.instructor_url}")
+    network = config.network_urls()
+    if network:
+        print("from another computer (every address of this machine):")
+        for pilot, instructor in network:
+            print(f"  pilot cockpit:      {pilot}")
+            print(f"  instructor station: {instructor}")
+    elif not config.loopback:
+        print("from another computer: no network address found on this machine")
     if config.viser_port is not None:
         print(f"3D view:            http://{config.url_host()}:{config.viser_port}/ (if free; see the status)")
     print(f"scenario {config.scenario}; recording to {config.runs_dir}" if config.runs_dir else "recording off")
@@ -641,4 +779,4 @@ def serve(config: ServerConfig, open_browser: bool = False, log_level: str = "wa
     return 0
 
 
-__all__ = ["ServerConfig", "create_app", "make_uvicorn_config", "serve"]
+__all__ = ["ServerConfig", "create_app", "make_uvicorn_config", "redact_token_in_logs", "resolve_token", "serve"]

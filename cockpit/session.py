@@ -15,6 +15,7 @@ the instructor. The fault stands (OP refused) until IC, TIC or a new scenario.
 from __future__ import annotations
 
 import json
+import logging
 import math
 import re
 from pathlib import Path
@@ -35,6 +36,7 @@ from sim_core.recorder import Recorder, read_journal
 from sim_core.scenario import SCENARIOS_DIR, ScenarioError, load_scenario, validate_initial
 from sim_core.replay import journal_scenario
 
+log = logging.getLogger("cockpit.session")
 RUN_ID = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.\-]*$")
 RUN_FILES = ("journal.jsonl", "telemetry.csv", "telemetry.parquet", "dump.txt", "summary.json")
 _CONTROL_NAMES = {code: name for name, code in Y.CONTROL_MODES.items()}
@@ -226,7 +228,10 @@ class _Driver:
         except Exception as exc:
             notes.append(f"DUMP failed: {exc!r}")
         self.on_event("fault", {"reason": message, "mode": ex.mode.name, "notes": notes, "source": self.kind})
-        self.after_slice()
+        try:  # the print-out and status events of the HOLD and DUMP just made
+            self.after_slice()
+        except Exception:
+            log.exception("after the fault %r: the print-out / status update failed", message)
 
     # -- read-outs --------------------------------------------------------------------------
     def status(self) -> dict:
@@ -249,7 +254,9 @@ class LiveDriver(_Driver):
         self.scenario = scenario
         self.run_dir = new_run_dir(runs_dir, scenario.name) if runs_dir is not None else None
         self.recorder = Recorder(self.run_dir, scenario) if self.run_dir is not None else None
-        super().__init__(Executive(scenario, self.recorder), on_event)
+        # the journal goes to the recorder's file as it happens, not into memory as well (a
+        # session flown for hours by a busy pilot would otherwise grow with every input)
+        super().__init__(Executive(scenario, self.recorder, keep_journal=self.recorder is None), on_event)
         self.desired_scale = self.ex.time_scale
         self.closed = False
         self._reset_events()
@@ -375,8 +382,8 @@ class LiveDriver(_Driver):
                 self.hold_now()
                 if ex.frame > 0 and ex.mode in (Mode.HOLD, Mode.IC):
                     ex.press("DUMP")
-        except Exception:
-            pass
+        except Exception:  # the run files are still written below; the journal then ends unhashed
+            log.exception("closing the session: HOLD / DUMP failed")
         if self.recorder is not None:
             try:
                 rows = ex.telemetry()
@@ -385,7 +392,7 @@ class LiveDriver(_Driver):
 
                     summary = summarize(ex.scenario, rows, ex.end_reason, 0.0, model=ex.scenario.model)
                     summary.update({"live": True, "pacing": pacing, "fault": self.fault_message,
-                                    "final_state_sha256": ex.state_hash()[0], "dumps": len(ex.dumps)})
+                                    "final_state_sha256": ex.state_hash()[0], "dumps": ex.dump_count})
                     self.recorder.finish(ex, summary)
             finally:
                 self.recorder.close()
@@ -558,7 +565,7 @@ class ReplayDriver(_Driver):
             elif kind == "refused":
                 try:
                     ex.submit(request_of(e))
-                except ModeError:
+                except ModeError:  # refused again, as the journal says it was
                     pass
                 else:
                     raise ReplayMismatch(f"refused input at frame {e['frame']}: the replay accepted it")
@@ -616,8 +623,8 @@ class Core:
     def _event(self, kind, payload):
         try:
             self._on_event(kind, payload)
-        except Exception:
-            pass
+        except Exception:  # the server's side failed (its loop closing): the core flies on
+            log.exception("core event %r not delivered", kind)
 
     def _loop_error(self, exc, tb):
         self.errors.append(tb)
@@ -630,10 +637,23 @@ class Core:
     def start(self):
         self.pacer.start()
 
-    def stop(self):
-        """Stop the pacing thread, then close the live session (HOLD, DUMP, the run files)."""
-        self.pacer.stop()
-        self.live.close(self.pacer.stats.as_dict())
+    def stop(self, timeout: float = 5.0) -> bool:
+        """Stop the pacing thread, then close the live session (HOLD, DUMP, the run files).
+
+        Only the core thread may touch the executive: if it does not end within ``timeout``
+        (a long seek or flight in progress) the session is *not* closed from here, the failure
+        is reported (logged, and False returned), and the core thread closes the session itself
+        when it gets out of its step (Pacer's ``on_exit``)."""
+        self.pacer.on_exit = self._close_live
+        if not self.pacer.stop(timeout):
+            log.error("the core thread did not stop within %.1f s: it will close the session itself "
+                      "when its present step ends", timeout)
+            return False
+        self._close_live()
+        return True
+
+    def _close_live(self):
+        self.live.close(self.pacer.stats.as_dict())  # idempotent: a second call does nothing
 
     def call(self, fn):
         """Run fn() in the core thread: a concurrent.futures.Future."""
@@ -659,6 +679,17 @@ class Core:
 
     def cmd_control(self, mode):
         return self._live().control(mode)
+
+    def cmd_inputs(self, items):
+        """The pilot's inputs as the server coalesced them, ``[(kind, name, value)]`` with kind
+        ``slider`` or ``control``: one ``(True, result)`` or ``(False, exception)`` each."""
+        out = []
+        for kind, name, value in items:
+            try:
+                out.append((True, self.cmd_slider(name, value) if kind == "slider" else self.cmd_control(value)))
+            except (ModeError, ValueError, KeyError) as exc:
+                out.append((False, exc))
+        return out
 
     def cmd_failure(self, name, jet, clear):
         return self._live().failure(name, jet, clear)

@@ -129,7 +129,7 @@ def run_batch(scenario: Scenario, recorder=None, on_refused=None) -> BatchResult
     summary = summarize(scenario, rows, reason, wall_s, model=scenario.model)
     summary["dlt_s_end"] = ex.dlt_s
     summary["events"] = {"given": len(scenario.events), "refused": refused}
-    summary["dumps"] = len(ex.dumps)
+    summary["dumps"] = ex.dump_count
     summary["held_s"] = ex.held_s
     summary["final_state_sha256"] = ex.state_hash()[0]
     result = BatchResult(scenario, rows, summary)

@@ -20,6 +20,7 @@ from __future__ import annotations
 import hashlib
 import math
 import time
+from collections import deque
 from dataclasses import replace
 
 import numpy as np
@@ -270,19 +271,34 @@ def hash_arrays(arrays: dict) -> tuple[str, dict]:
 # ----------------------------------------------------------------------------------- executive
 
 
+def _coalesce_key(req: dict):
+    """Requests that only set a value (a pilot input, the control switch) share a key per input:
+    queued between two frame boundaries, only the newest of each is applied and journaled."""
+    kind = req.get("kind")
+    if kind == "input":
+        return ("input", req.get("name"))
+    if kind == "control":
+        return ("control",)
+    return None
+
+
 class Executive:
     """Mode control and the digital executive around one machine (see the module docstring).
 
     ``recorder``: a sim_core.recorder.Recorder (or anything with ``entry(dict)``) that journals
     every applied or refused input, every DUMP and the end, as it happens.
+    ``keep_journal``: also keep every journal entry and DUMP record in memory (``entries``,
+    ``dumps``); False keeps only the last of each (the live server: its journal is the
+    recorder's file, and a long session must not grow with every input).
     """
 
-    def __init__(self, scenario: Scenario, recorder=None):
+    def __init__(self, scenario: Scenario, recorder=None, keep_journal: bool = True):
         self.scenario = scenario
         self.recorder = recorder
-        self.entries: list[dict] = []  # the journal, in memory
+        self.entries = [] if keep_journal else deque(maxlen=1)  # the journal, in memory
         self.listing: list[str] = []  # the teletype print-out (dump.txt)
-        self.dumps: list[dict] = []
+        self.dumps = [] if keep_journal else deque(maxlen=1)
+        self.dump_count = 0
         self.on_dump = None  # callback(record) for replay's verification
         self._chunks: list[np.ndarray] = []
         self.rows_recorded = 0
@@ -420,6 +436,9 @@ class Executive:
         if self.mode != Mode.OP or self.at_boundary():
             self._flush_queue()
             return self._apply(req)
+        key = _coalesce_key(req)
+        if key is not None:  # a newer value of an input replaces the queued one: one per input per frame
+            self._queue = [q for q in self._queue if _coalesce_key(q) != key]
         self._queue.append(req)
         return None
 
@@ -569,6 +588,7 @@ class Executive:
                   "inputs": {name: float(self.machine.inp[i]) for name, i in INPUT_NAMES.items()}}
         self._journal(record, flush=True)
         self.dumps.append(record)
+        self.dump_count += 1
         if self.on_dump is not None:
             self.on_dump(record)
         return lines

@@ -18,19 +18,16 @@ Measured (pytest -s prints them):
   at most for r, q, p; we are within 6e-4 deg/s of the median). Margin 0.001 deg/s, a third of
   the spread; a wrong inertia term or sign in eqs. 42-44 moves the rates by degrees/s.
 - Euler angles: the attitude the analog integrates lies inside the envelope (read from the
-  quaternion at the frame time: 0 outside in "1965", 1e-5 deg in "ideal"; the "1965" D-A word
-  quantisation of the frame rate costs 5e-4 deg against simulation 01). But the telemetry
-  theta/phi/psi are one analog step stale: `fill_analog_channels` (sim_core/machine_kernel.py)
-  writes `out[O_THETA/PHI/PSI]`, which `analog_derivatives` computed at the start of the last
-  step, i.e. at t - h, while the rates it writes are y at t. The Euler rates here reach ~40 deg/s,
-  so the telemetry angles lag by up to 40 deg/s * h: measured outside the envelope 0.0162 deg
-  (psi, 28 s) at h = 1/2560 s, 0.0325 at the default 2/2560 s, 0.065 at 4/2560 ("ideal"), in
-  both fidelities; exactly linear in h, where AB2 truncation would be quadratic. So the angles
-  are tested at h = 1/2560 s (one tick, the finest step the machine takes) with a margin of
-  0.02 deg, which is the lag plus 25 %. It still catches the frame-rate term left out of the
-  quaternion kinematics (omega = 0: 0.12 deg outside) or with the wrong sign (0.25 deg).
-  That lag is fixed (the machine now evaluates the analog outputs at the telemetry instant), and
-  the default step is tested as well, with a 0.002 deg margin.
+  quaternion at the frame time; the "1965" D-A word quantisation of the frame rate costs 5e-4
+  deg against simulation 01). The telemetry angles were once one analog step stale (written
+  from the derivatives of the start of the last step: up to 40 deg/s * h, 0.0325 deg outside at
+  the default step), which a 0.02 deg margin at the finest step had to allow; the machine now
+  evaluates the analog outputs at the telemetry instant, and both steps are held to 0.002 deg.
+  Measured (2026-12-17): worst outside 0 ("1965", both steps; 1e-6 deg psi at h = 2/2560 s),
+  1.1e-5 deg ("ideal", h = 1/2560 s) and 4.6e-5 deg ("ideal", h = 2/2560 s). The margin is the
+  "1965" quantisation's 5e-4 deg times four; the stale-angle lag (0.016 deg at h = 1/2560 s)
+  and a frame-rate term left out of the quaternion kinematics (omega = 0: 0.12 deg outside) or
+  with the wrong sign (0.25 deg) all fail it.
 
 Both fidelities ("1965": sampled, held and quantised transfers; "ideal") are flown.
 """
@@ -65,8 +62,7 @@ FIDELITIES = ("1965", "ideal")
 DEFAULT_STEP_S = 2.0 / 2560.0
 FINE_STEP_S = 1.0 / 2560.0
 # margins outside the simulations' envelope (see the module docstring for why)
-ANGLE_MARGIN_DEG = 0.02  # at FINE_STEP_S; 0.016 of it is the one-step telemetry lag
-ANGLE_MARGIN_CURRENT_DEG = 0.002  # what the integrated attitude meets
+ANGLE_MARGIN_DEG = 0.002  # at both steps (see the module docstring)
 RATE_MARGIN_DPS = 0.001
 
 _RUNS: dict = {}
@@ -125,15 +121,10 @@ def test_body_rates_within_nesc_envelope(fidelity, step_s):
 
 
 @pytest.mark.parametrize("fidelity", FIDELITIES)
-def test_euler_angles_within_nesc_envelope(fidelity):
-    tm = telemetry(fidelity, FINE_STEP_S)
-    _check(tm, ANGLES, True, ANGLE_MARGIN_DEG, f"[{fidelity} h=1/2560 s]")
-
-
-@pytest.mark.parametrize("fidelity", FIDELITIES)
-def test_euler_angles_at_default_step_are_current(fidelity):
-    tm = telemetry(fidelity, DEFAULT_STEP_S)
-    _check(tm, ANGLES, True, ANGLE_MARGIN_CURRENT_DEG, f"[{fidelity} h=2/2560 s]")
+@pytest.mark.parametrize("step_s", (FINE_STEP_S, DEFAULT_STEP_S))
+def test_euler_angles_within_nesc_envelope(fidelity, step_s):
+    tm = telemetry(fidelity, step_s)
+    _check(tm, ANGLES, True, ANGLE_MARGIN_DEG, f"[{fidelity} h={step_s * 2560:g}/2560 s]")
 
 
 def test_translation_is_case_01():

@@ -2,8 +2,9 @@
 sync API in Debian's Chromium (never a downloaded browser) against the real cockpit server,
 started here as a subprocess on free loopback ports.
 
-Skipped when Playwright or /usr/bin/chromium is missing (.ci/run installs chromium when this
-file exists). Screenshots and measured figures go to artifacts/ (git-ignored).
+Skipped when Playwright or /usr/bin/chromium is missing, except under CI=true (.ci/run sets it
+and installs chromium): there every browser test fails instead, so CI cannot pass by skipping
+them. Screenshots and measured figures go to artifacts/ (git-ignored).
 """
 
 from __future__ import annotations
@@ -26,14 +27,39 @@ import pytest
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 ARTIFACTS = ROOT / "artifacts"
 SCREENSHOTS = ARTIFACTS / "screenshots"
-CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
+# TRFCS_CHROMIUM: another Chromium build to drive (tests/test_ci.py points it at nothing)
+CHROMIUM = os.environ.get("TRFCS_CHROMIUM") or shutil.which("chromium") or "/usr/bin/chromium"
 CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
                  "--disable-background-networking", "--disable-component-update", "--disable-sync"]
 TOKEN = "browser-test-token"
 
-sync_api = pytest.importorskip("playwright.sync_api")
-if not os.path.exists(CHROMIUM):
-    pytest.skip("Debian's chromium is not installed (apt-get install chromium)", allow_module_level=True)
+IN_CI = os.environ.get("CI", "").strip().lower() in ("1", "true", "yes")
+
+
+def _missing() -> str | None:
+    """Why the browser tests cannot run here (None: they can)."""
+    try:
+        import playwright.sync_api  # noqa: F401
+    except ImportError as exc:
+        return f"playwright is not installed ({exc})"
+    if not os.path.exists(CHROMIUM):
+        return "Debian's chromium is not installed (apt-get install chromium)"
+    return None
+
+
+MISSING = _missing()
+if not MISSING:
+    from playwright import sync_api
+
+
+@pytest.fixture(scope="session", autouse=True)
+def _browser_required():
+    """Before any other fixture of the folder: a missing browser skips every browser test, or
+    under CI=true fails it (never a skip there)."""
+    if MISSING and IN_CI:
+        pytest.fail(f"CI=true: {MISSING}: the browser tests must run in CI")
+    if MISSING:
+        pytest.skip(MISSING)
 
 
 def free_port() -> int:

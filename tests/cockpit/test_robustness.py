@@ -16,9 +16,19 @@ import psutil
 import pytest
 import websockets
 
-from tests.cockpit.helpers import TOKEN, Client, press, run, state_hash, wait_mode
+from tests.cockpit.helpers import TOKEN, Client, ServerProcess, press, run, state_hash, wait_mode
 
 RSS_BOUND_MB = 25.0  # growth allowed over 450 connect/disconnect cycles (after 50 to warm up)
+
+
+@pytest.fixture(scope="module")
+def server(tmp_path_factory):
+    """The fuzzer sends its 10,000 messages far faster than a page would: the per-connection
+    rate limit is off here (--rate-limit 0) so that every message is parsed and answered; the
+    limit itself is tested in test_limits.py."""
+    srv = ServerProcess(tmp_path_factory.mktemp("cockpit") / "runs", extra=("--rate-limit", "0"))
+    yield srv
+    srv.stop()
 
 
 def _invalid_messages(rng: random.Random, n: int):
@@ -135,10 +145,12 @@ def test_oversize_frame_closes_only_that_connection(server):
         c = await Client.connect(server.url("observer"))
         try:
             await c.send("x" * (2 * 1024 * 1024))
-            await asyncio.sleep(0.5)
         except websockets.ConnectionClosed:
             pass
-        assert c.ws.close_code in (1009, 1006, None)
+        await asyncio.wait_for(c._task, 10)  # the reader ends when the server's close arrives
+        # 1009 "message too big", from the server's websocket layer (1 MiB frame limit): not a
+        # dropped connection (1006) nor a connection left open (None)
+        assert c.ws.close_code == 1009, c.ws.close_code
         d = await Client.connect(server.url("observer"))
         assert (await d.request({"type": "ping"}))["type"] == "pong"
         await d.close()
