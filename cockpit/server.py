@@ -696,16 +696,18 @@ class _TokenRedactor(logging.Filter):
         self.token = token
 
     def filter(self, record: logging.LogRecord) -> bool:
-        try:
-            text = record.getMessage()
-        except Exception:  # a malformed record: leave it to logging's own error report
-            return True
-        clean = _TOKEN_QUERY.sub(r"\1token=[redacted]", text)
-        if self.token:
-            clean = clean.replace(self.token, "[redacted]")
-        if clean != text:
-            record.msg, record.args = clean, ()
+        # message and arguments redacted one by one: uvicorn's access formatter unpacks the args
+        if isinstance(record.msg, str):
+            record.msg = self.redact(record.msg)
+        if isinstance(record.args, tuple):
+            record.args = tuple(self.redact(a) if isinstance(a, str) else a for a in record.args)
+        elif isinstance(record.args, dict):
+            record.args = {k: self.redact(v) if isinstance(v, str) else v for k, v in record.args.items()}
         return True
+
+    def redact(self, text: str) -> str:
+        text = _TOKEN_QUERY.sub(r"\1token=[redacted]", text)
+        return text.replace(self.token, "[redacted]") if self.token else text
 
 
 _TOKEN_QUERY = re.compile(r"([?&])token=[^&\s\"']*")

@@ -26,16 +26,21 @@ def free_port() -> int:
 
 
 class ServerProcess:
-    def __init__(self, runs_dir, scenario="nominal", viser_port=None, extra=()):
+    """``token_args``: how the token is given (``--token TOKEN`` unless told otherwise: a
+    ``--token-file`` or nothing, with ``env`` carrying TRFCS_TOKEN)."""
+
+    def __init__(self, runs_dir, scenario="nominal", viser_port=None, extra=(), token_args=("--token", TOKEN),
+                 env=None):
         self.port = free_port()
         self.viser_port = viser_port
         self.runs_dir = Path(runs_dir)
         args = [sys.executable, str(ROOT / "run_sim.py"), "serve", "--port", str(self.port), "--no-browser",
-                "--token", TOKEN, "--runs-dir", str(runs_dir), "--scenario", scenario, "--test-hooks",
+                *token_args, "--runs-dir", str(runs_dir), "--scenario", scenario, "--test-hooks",
                 "--viser-port", str(viser_port if viser_port is not None else -1), *extra]
-        self.log = open(self.runs_dir.parent / f"server-{self.port}.log", "w") if self.runs_dir.parent.exists() else None
+        self.log_path = self.runs_dir.parent / f"server-{self.port}.log"
+        self.log = open(self.log_path, "w") if self.runs_dir.parent.exists() else None
         self.proc = subprocess.Popen(args, cwd=ROOT, stdout=self.log or subprocess.DEVNULL,
-                                     stderr=subprocess.STDOUT)
+                                     stderr=subprocess.STDOUT, env=env)
         self.base = f"http://127.0.0.1:{self.port}"
         self.ws_base = f"ws://127.0.0.1:{self.port}/ws"
         deadline = time.monotonic() + 60

@@ -1,0 +1,160 @@
+"""Floods on a live server at 20x: an unauthenticated pilot sends 100,000 slider messages in about
+10 s while 10,000 ``GET /api/status`` arrive. The server must stay bounded: its memory grows
+< 20 MB, the journal gains at most one entry per input per frame (the rate limit drops most of
+the flood unparsed, the coalescer and the executive keep the newest value per input per
+frame), the session keeps flying, and the pacing overruns during the flood are no more than a
+quiet window of the same run predicts (the same statistical bound as the connect-cycle test of
+test_robustness.py: this VM misses a bare 12.5 ms sleep 2-4 % of the time on its own)."""
+
+from __future__ import annotations
+
+import asyncio
+import collections
+import json
+import math
+import random
+import time
+
+import httpx
+import psutil
+import websockets
+
+from tests.cockpit.helpers import TOKEN, Client, ServerProcess, press, run
+
+SLIDER_MESSAGES = 100_000
+STATUS_REQUESTS = 10_000
+FLOOD_S = 10.0
+QUIET_S = 5.0
+RSS_BOUND_MB = 20.0
+
+
+async def slider_flood(url: str, n: int, seconds: float) -> dict:
+    """n slider messages from one pilot connection, paced evenly over ``seconds`` (as fast as
+    the server reads them if it reads slower); counts what comes back."""
+    rng = random.Random(14)
+    got = collections.Counter()
+    ws = await websockets.connect(url, max_size=2**22)
+
+    async def reader():
+        try:
+            async for text in ws:
+                kind = json.loads(text)["type"]
+                got[kind] += 1
+                if kind == "error":
+                    got["rate_limit_errors"] += "rate limit" in text
+        except websockets.ConnectionClosed:
+            pass
+
+    task = asyncio.create_task(reader())
+    msgs = [json.dumps({"type": "slider", "name": "tdot_cmd", "value": round(rng.uniform(-50, 50), 3)}) if i % 2 else
+            json.dumps({"type": "slider", "name": "bank_trim", "value": round(rng.uniform(-90, 90), 3)})
+            for i in range(n)]
+    t0 = time.perf_counter()
+    chunk = 200
+    for k in range(0, n, chunk):
+        for m in msgs[k:k + chunk]:
+            await ws.send(m)
+        ahead = t0 + (k + chunk) * seconds / n - time.perf_counter()
+        if ahead > 0:
+            await asyncio.sleep(ahead)
+    sent_s = time.perf_counter() - t0
+    await asyncio.sleep(1.5)  # the bucket refills: the connection is still served
+    await ws.send(json.dumps({"type": "ping", "id": "after"}))
+    await asyncio.sleep(0.5)
+    open_after = ws.state.name == "OPEN"
+    await ws.close()
+    await asyncio.wait_for(task, 5)
+    return {"sent_s": sent_s, "replies": dict(got), "open_after": open_after}
+
+
+async def status_flood(base: str, n: int, seconds: float, workers: int = 4) -> dict:
+    codes = collections.Counter()
+    t0 = time.perf_counter()
+
+    async def worker(k):
+        async with httpx.AsyncClient(base_url=base, timeout=10) as http:
+            for i in range(k, n, workers):
+                ahead = t0 + i * seconds / n - time.perf_counter()
+                if ahead > 0:
+                    await asyncio.sleep(ahead)
+                r = await http.get("/api/status")
+                codes[r.status_code] += 1
+
+    await asyncio.gather(*(worker(k) for k in range(workers)))
+    return {"codes": dict(codes), "s": time.perf_counter() - t0}
+
+
+def journal_inputs(path) -> list[dict]:
+    out = []
+    for line in path.read_text().splitlines()[1:]:
+        e = json.loads(line)
+        if e.get("type") in ("input", "control", "refused"):
+            out.append(e)
+    return out
+
+
+def test_slider_and_status_floods_leave_the_server_bounded(tmp_path):
+    srv = ServerProcess(tmp_path / "runs")  # the default rate limit
+    try:
+        proc = psutil.Process(srv.proc.pid)
+
+        async def stats(inst):
+            return (await inst.request({"type": "debug", "action": "stats"}))["result"]
+
+        async def go():
+            inst = await Client.connect(srv.url("instructor", TOKEN))
+            inst.keep_telemetry = False
+            await press(inst, "IC")
+            assert (await inst.request({"type": "time_scale", "value": 20}))["type"] == "ack"
+            await press(inst, "OP")
+            await asyncio.sleep(1.0)
+            s0 = await stats(inst)
+            await asyncio.sleep(QUIET_S)
+            s1 = await stats(inst)
+            rss0 = proc.memory_info().rss
+            t_before = (await inst.request({"type": "debug", "action": "state_hash"}))["result"]
+            t_before["wall"] = time.perf_counter()
+            flood, polls = await asyncio.gather(slider_flood(srv.url("pilot"), SLIDER_MESSAGES, FLOOD_S),
+                                                status_flood(srv.base, STATUS_REQUESTS, FLOOD_S))
+            s2 = await stats(inst)
+            rss1 = proc.memory_info().rss
+            t_after = (await inst.request({"type": "debug", "action": "state_hash"}))["result"]
+            t_after["wall"] = time.perf_counter()
+            await asyncio.sleep(QUIET_S)
+            s3 = await stats(inst)
+            mode = (await inst.request({"type": "debug", "action": "state_hash"}))["result"]["mode"]
+            await press(inst, "HOLD")
+            await asyncio.sleep(0.5)
+            run_name = inst.status["recording"]["run"]
+            await inst.close()
+            return s0, s1, s2, s3, rss0, rss1, t_before, t_after, flood, polls, mode, run_name
+
+        s0, s1, s2, s3, rss0, rss1, t_before, t_after, flood, polls, mode, run_name = run(go())
+    finally:
+        srv.stop()
+
+    growth_mb = (rss1 - rss0) / 2**20
+    quiet_over = (s1["overruns"] - s0["overruns"]) + (s3["overruns"] - s2["overruns"])
+    quiet_slices = (s1["slices"] - s0["slices"]) + (s3["slices"] - s2["slices"])
+    during_over, during_slices = s2["overruns"] - s1["overruns"], s2["slices"] - s1["slices"]
+    flown_s = (t_after["tick"] - t_before["tick"]) / 64000
+    inputs = journal_inputs(srv.runs_dir / run_name / "journal.jsonl")
+    per_frame = collections.Counter((e["frame"], e.get("name") or e["type"]) for e in inputs)
+    print(f"\nslider flood: {SLIDER_MESSAGES} sent in {flood['sent_s']:.1f} s, replies {flood['replies']}; "
+          f"status: {polls['codes']} in {polls['s']:.1f} s; RSS growth {growth_mb:.1f} MiB; journal inputs "
+          f"{len(inputs)}, most per input per frame {max(per_frame.values(), default=0)}; flown {flown_s:.0f} s; "
+          f"overruns {during_over} of {during_slices} during, {quiet_over} of {quiet_slices} quiet")
+    assert flood["sent_s"] < 60.0  # the flood was delivered (the server read it all)
+    assert polls["codes"] == {200: STATUS_REQUESTS}
+    assert growth_mb < RSS_BOUND_MB, growth_mb
+    # by construction: the newest value per input per frame, and nothing refused to journal
+    assert inputs and max(per_frame.values()) == 1, per_frame.most_common(3)
+    assert not [e for e in inputs if e["type"] == "refused"]
+    # the flooder was told (at most once a second) and was not dropped: it still gets a pong
+    assert 1 <= flood["replies"].get("rate_limit_errors", 0) <= math.ceil(flood["sent_s"]) + 2, flood
+    assert flood["replies"].get("pong") == 1 and flood["open_after"]
+    # the session kept flying at 20x (slip allowed: the pacer re-anchors on a stall of the box)
+    assert mode == "OP" and flown_s > 0.5 * 20 * (t_after["wall"] - t_before["wall"]), flown_s
+    lam = during_slices * quiet_over / max(1, quiet_slices)
+    assert during_slices > 100
+    assert during_over <= 2 + 2 * lam + 3 * math.sqrt(lam), (during_over, during_slices, quiet_over, quiet_slices)
