@@ -177,6 +177,70 @@ class Ping(_Msg):
     type: Literal["ping"]
 
 
+def _channel(name: str) -> str:
+    if name not in C.BY_NAME:
+        raise ValueError(f"unknown channel {name[:64]!r} (the names of hello.variables)")
+    return name
+
+
+ChannelName = Annotated[str, Field(strict=True, max_length=64), AfterValidator(_channel)]
+ChannelList = Annotated[list[ChannelName], Field(max_length=2 * C.N_CHANNELS)]
+MAX_RATE_HZ = 1000.0  # above the publication rate (~80 Hz) a subscriber simply gets every frame
+
+
+class Subscribe(_Msg):
+    """This connection's telemetry subscription (Trick's variable server: ``channels`` sets the
+    list, ``add`` is var_add, ``rate_hz`` is var_cycle; ``all: true`` returns to the default
+    stream, every channel at every frame). cockpit/subscriptions.py applies it."""
+    type: Literal["subscribe"]
+    channels: Optional[ChannelList] = None
+    add: Optional[ChannelList] = None
+    rate_hz: Optional[Annotated[float, Field(strict=True, allow_inf_nan=False, gt=0.0, le=MAX_RATE_HZ)]] = None
+    all: bool = False
+
+    @model_validator(mode="after")
+    def _what(self):
+        if self.all and (self.channels is not None or self.add is not None or self.rate_hz is not None):
+            raise ValueError("subscribe: all: true goes alone (it returns to every channel at every frame)")
+        if not self.all and self.channels is None and self.add is None and self.rate_hz is None:
+            raise ValueError("subscribe: give channels, add, rate_hz (or all: true)")
+        return self
+
+
+class HistoryQuery(BaseModel):
+    """GET /api/history's query: the live recording's rows by channel and simulated time
+    (cockpit/history.py). Query strings are text, so numbers are parsed (not strict), but every
+    value is checked and an unknown parameter is refused."""
+    model_config = ConfigDict(extra="forbid")
+    channels: Optional[Annotated[list[ChannelName], Field(min_length=1, max_length=2 * C.N_CHANNELS)]] = None
+    start_s: Annotated[float, Field(ge=0.0, le=1.0e7, allow_inf_nan=False)] = 0.0
+    end_s: Optional[Annotated[float, Field(ge=0.0, le=1.0e7, allow_inf_nan=False)]] = None
+    flight: Annotated[int, Field(ge=-10_000, le=10_000)] = -1
+
+    @model_validator(mode="before")
+    @classmethod
+    def _split(cls, data):
+        if isinstance(data, dict) and isinstance(data.get("channels"), str):
+            data = {**data, "channels": [c.strip() for c in data["channels"].split(",") if c.strip()]}
+        return data
+
+    @model_validator(mode="after")
+    def _span(self):
+        if self.end_s is not None and self.end_s < self.start_s:
+            raise ValueError(f"end_s ({self.end_s:g}) is before start_s ({self.start_s:g})")
+        return self
+
+
+def parse_history_query(params: dict) -> HistoryQuery:
+    """The query parameters of /api/history (each given once) -> HistoryQuery, or
+    ProtocolError(reason, fields)."""
+    try:
+        return HistoryQuery.model_validate(params)
+    except ValidationError as exc:
+        reason, fields = _reason(exc)
+        raise ProtocolError(f"history: {reason}", fields) from None
+
+
 class Debug(_Msg):
     """Test hooks, accepted only when the server runs with --test-hooks (instructor only)."""
     type: Literal["debug"]
@@ -185,10 +249,10 @@ class Debug(_Msg):
 
 
 ClientMessage = Annotated[Union[Button, Tic, Slider, Control, Failure, TimeScale, Takeover, Scenario, Recordings,
-                                Replay, Ping, Debug], Field(discriminator="type")]
+                                Replay, Ping, Debug, Subscribe], Field(discriminator="type")]
 _ADAPTER = TypeAdapter(ClientMessage)
 MESSAGE_TYPES = ("button", "tic", "slider", "control", "failure", "time_scale", "takeover", "scenario",
-                 "recordings", "replay", "ping", "debug")
+                 "recordings", "replay", "ping", "debug", "subscribe")
 
 
 def _no_constants(name):
@@ -244,19 +308,29 @@ def parse_client_message(data) -> BaseModel:
 # ------------------------------------------------------------------------- server -> client
 
 
+CHANNEL_INDEX = {name: i for i, name in enumerate(C.CHANNEL_NAMES)}
+
+
 def _finite(v: float):
     return v if math.isfinite(v) else None
 
 
-def telemetry_text(frame: dict) -> str:
+def telemetry_text(frame: dict, channels: tuple | None = None) -> str:
     """The telemetry message of one published frame: every channel of the dictionary by name
-    (a non-finite value as null), ``t_s``, ``mode`` as its name, ``seq`` (the frame counter)
-    and ``wall_s`` (the server's monotonic clock when it was published)."""
+    (a non-finite value as null), or only ``channels`` (a subscription: cockpit/subscriptions.py),
+    ``t_s``, ``mode`` as its name, ``seq`` (the frame counter) and ``wall_s`` (the server's
+    monotonic clock when it was published)."""
     row = frame["row"]
-    values = row.tolist()
     msg = {"type": "telemetry"}
-    for name, v in zip(C.CHANNEL_NAMES, values):
-        msg[name] = v if math.isfinite(v) else None
+    if channels is None:
+        for name, v in zip(C.CHANNEL_NAMES, row.tolist()):
+            msg[name] = v if math.isfinite(v) else None
+    else:
+        msg["t_s"] = msg["mode"] = None  # first, as in every subscribed message; set below
+        for name in channels:
+            if name not in ("t_s", "mode"):
+                v = float(row[CHANNEL_INDEX[name]])
+                msg[name] = v if math.isfinite(v) else None
     msg["t_s"] = frame["t_s"]
     msg["mode"] = frame["mode"]
     msg["seq"] = frame.get("seq", 0)
@@ -288,5 +362,6 @@ def _clean(x):
     return x
 
 
-__all__ = ["CONTROL_MODES", "MAX_MESSAGE_BYTES", "METERS", "ProtocolError", "ROLES", "SLIDERS", "TIME_SCALES",
-           "parse_client_message", "telemetry_text", "variable_table"]
+__all__ = ["CONTROL_MODES", "HistoryQuery", "MAX_MESSAGE_BYTES", "MAX_RATE_HZ", "METERS", "ProtocolError", "ROLES",
+           "SLIDERS", "Subscribe", "TIME_SCALES", "parse_client_message", "parse_history_query", "telemetry_text",
+           "variable_table"]

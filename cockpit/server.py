@@ -28,11 +28,13 @@ import time
 from collections import deque
 from pathlib import Path
 
-from fastapi import FastAPI, HTTPException, WebSocket, WebSocketDisconnect
-from fastapi.responses import FileResponse, HTMLResponse, JSONResponse
+from fastapi import FastAPI, HTTPException, Request, WebSocket, WebSocketDisconnect
+from fastapi.responses import FileResponse, HTMLResponse, JSONResponse, Response
 from fastapi.staticfiles import StaticFiles
 
+from cockpit import history
 from cockpit import protocol as P
+from cockpit.subscriptions import fan_out_telemetry, subscribe
 from cockpit.session import RUN_FILES, Core, list_runs, resolve_run, scenario_names
 from sim_core import __version__
 from sim_core.dos.mode_control import BUTTONS, ModeError
@@ -50,7 +52,7 @@ PERMISSIONS = {
     "button": ("instructor",), "tic": ("instructor",), "failure": ("instructor",), "time_scale": ("instructor",),
     "takeover": ("instructor",), "scenario": ("instructor",), "recordings": ("instructor",),
     "replay": ("instructor",), "debug": ("instructor",), "slider": ("pilot", "instructor"),
-    "control": ("pilot", "instructor"), "ping": P.ROLES,
+    "control": ("pilot", "instructor"), "ping": P.ROLES, "subscribe": P.ROLES,
 }
 
 
@@ -137,6 +139,7 @@ class Client:
         self.wake = asyncio.Event()
         self.sent = 0
         self.replaced = 0  # telemetry frames overwritten before this client took them
+        self.subscription = None  # cockpit.subscriptions.Subscription; None: the default stream
         self.closed = False
 
     def put_telemetry(self, text: str):
@@ -227,10 +230,8 @@ class Hub:
         if frame is None or frame.get("seq") == self._last_seq:
             return
         self._last_seq = frame.get("seq")
-        text = P.telemetry_text(frame)
         self.frames_out += 1
-        for c in list(self.clients.values()):
-            c.put_telemetry(text)
+        fan_out_telemetry(frame, list(self.clients.values()))
 
     def _fan_footprint(self, text: str):
         self.footprint_text = text
@@ -359,6 +360,9 @@ class Hub:
         try:
             if kind == "ping":
                 return c.put({"type": "pong", "id": mid})
+            if kind == "subscribe":
+                return c.put({"type": "ack", "of": kind, "id": mid, "result": subscribe(c, msg),
+                              "seq": self.core.pacer.seq})
             if kind == "takeover":
                 self.takeover = msg.active
                 self.broadcast({"type": "takeover", "active": self.takeover})
@@ -408,7 +412,8 @@ class Hub:
         except Exception as exc:  # never let one message take the server down
             log.exception("command %s failed", kind)
             return c.put(_error(f"{kind}: failed: {exc!r}", id=mid))
-        c.put({"type": "ack", "of": kind, "id": mid, "result": result})
+        # seq: the frame counter once the command was done; telemetry with a larger seq was published after it
+        c.put({"type": "ack", "of": kind, "id": mid, "result": result, "seq": self.core.pacer.seq})
         if kind in ("button", "tic", "time_scale", "control", "failure", "scenario", "replay"):
             self.status_soon()
 
@@ -524,6 +529,31 @@ def create_app(config: ServerConfig | None = None) -> FastAPI:
     async def api_status():
         hub = state["hub"]
         return JSONResponse(P._clean(await hub.status()))
+
+    @app.get("/api/history")
+    async def api_history(request: Request):
+        """The live recording so far by channel and time span (cockpit/history.py); no token: it
+        is what every observer's telemetry shows."""
+        hub: Hub = state["hub"]
+        params = request.query_params
+        repeated = sorted({k for k in params.keys() if len(params.getlist(k)) > 1})
+        try:
+            if repeated:
+                raise P.ProtocolError(f"history: {', '.join(repeated)} given more than once",
+                                      {k: "given more than once" for k in repeated})
+            q = P.parse_history_query(dict(params))
+            sel = await hub.core_call(lambda: history.select(hub.core.live.ex, q))
+        except P.ProtocolError as exc:
+            return JSONResponse(_error(exc.reason, exc.fields), status_code=400)
+        except history.HistoryError as exc:
+            return JSONResponse(_error(exc.reason, exc.fields), status_code=exc.status)
+        except asyncio.TimeoutError:
+            return JSONResponse(_error("history: the core did not answer in time"), status_code=503)
+        live = hub.core.live
+        extra = {"source": "live", "scenario": live.scenario.name,
+                 "run": live.run_dir.name if live.run_dir is not None else None}
+        text = await asyncio.to_thread(history.body, sel, q, extra)
+        return Response(text, media_type="application/json")
 
     def _check_token(token: str | None):
         if not token or not hmac.compare_digest(token.encode(), config.token.encode()):

@@ -119,3 +119,53 @@ def results_listing(row, frame: int, tick: int, end_reason: str, peaks: dict) ->
                      f"{v.print_unit:<10} AT T {format_value(peak['t_s'], 'F10.2')} SEC")
     lines += ["*" * LINE_WIDTH, ""]
     return [line.upper() for line in lines]
+
+
+# ------------------------------------------------------------------------------ reading it back
+
+_DUMP_HEAD = re.compile(r"^(PERIODIC )?DUMP\s+FRAME\s+(\d+)\s+TICK\s+(\d+)\s+MODE\s+(\S+)\s*$")
+_VALUE_LINES = -(-len(C.PRINTOUT) // PER_LINE)
+
+
+def parse_field(text: str) -> float:
+    """One printed field back to a number: asterisks (it did not fit) and NAN are NaN."""
+    text = text.strip()
+    if not text or set(text) == {"*"} or text == "NAN":
+        return math.nan
+    if text in ("+INF", "-INF"):
+        return math.inf if text[0] == "+" else -math.inf
+    return float(text)
+
+
+def parse_value_lines(lines) -> dict:
+    """value_lines() read back: {channel: value} of the 26 print-out variables."""
+    out = {}
+    for line, group in zip(lines, _groups(C.PRINTOUT)):
+        for k, name in enumerate(group):
+            out[name] = parse_field(line[k * FIELD:(k + 1) * FIELD])
+    if len(out) != len(C.PRINTOUT):
+        raise ValueError(f"print-out: {len(out)} of the {len(C.PRINTOUT)} values")
+    return out
+
+
+def parse_dumps(lines) -> list[dict]:
+    """Every DUMP (pressed or periodic) and the results' FINAL VALUES in teletype lines:
+    ``{"kind": "dump" | "periodic" | "final", "frame", "tick", "mode", "values": {channel: value}}``
+    (``mode`` None for the final values; their frame and tick are the END OF RUN line's)."""
+    lines = list(lines)
+    out = []
+    end_of_run = None
+    for i, line in enumerate(lines):
+        m = _DUMP_HEAD.match(line)
+        if m:
+            body = lines[i + 1:i + 1 + _VALUE_LINES]
+            out.append({"kind": "periodic" if m.group(1) else "dump", "frame": int(m.group(2)),
+                        "tick": int(m.group(3)), "mode": m.group(4), "values": parse_value_lines(body)})
+        elif line.startswith("END OF RUN"):
+            end_of_run = re.search(r"FRAME\s+(\d+)\s+TICK\s+(\d+)", line)
+        elif line == "FINAL VALUES":
+            body = lines[i + 1:i + 1 + _VALUE_LINES]
+            out.append({"kind": "final", "frame": int(end_of_run.group(1)) if end_of_run else None,
+                        "tick": int(end_of_run.group(2)) if end_of_run else None, "mode": None,
+                        "values": parse_value_lines(body)})
+    return out
