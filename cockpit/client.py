@@ -168,7 +168,7 @@ class Subscription:
     async def close(self):
         """Back to the default stream (every channel at every frame); this iterator ends."""
         if not self.ended and not self._client.closed:
-            await self._client.request({"type": "subscribe", "all": True})
+            await self._client._checked({"type": "subscribe", "all": True})
         self.ended = True
 
 
@@ -371,13 +371,17 @@ class AsyncClient:
 
     async def request(self, msg: dict, timeout_s: float | None = None, on_ack=None) -> dict:
         """Like ``exchange``, but an error reply raises ``CommandRefused``."""
+        return await self._checked(msg, timeout_s, on_ack)
+
+    async def _checked(self, msg: dict, timeout_s: float | None = None, on_ack=None) -> dict:
+        # what the commands call (a subclass may change ``request``, never this)
         reply = await self.exchange(msg, timeout_s, on_ack)
         if reply.get("type") == "error":
             raise CommandRefused(reply.get("reason", "refused"), reply.get("fields"), reply)
         return reply
 
     async def _command(self, msg: dict, timeout_s: float | None = None) -> dict:
-        return (await self.request(msg, timeout_s)).get("result", {})
+        return (await self._checked(msg, timeout_s)).get("result", {})
 
     async def press(self, name: str) -> dict:
         """A pushbutton: IC, TYTI, TRA, DA_TEST, OP, TS, HOLD, DUMP (TIC: ``tic``). Instructor."""
@@ -416,12 +420,12 @@ class AsyncClient:
         return await self._command({"type": "scenario", "name": name}, timeout_s=max(30.0, self.timeout_s))
 
     async def recordings(self) -> list[dict]:
-        return (await self.request({"type": "recordings"}))["runs"]
+        return (await self._checked({"type": "recordings"}))["runs"]
 
     async def ping(self) -> float:
         """The round trip, in seconds."""
         t0 = time.perf_counter()
-        await self.request({"type": "ping"})
+        await self._checked({"type": "ping"})
         return time.perf_counter() - t0
 
     async def debug(self, action: str) -> dict:
@@ -446,7 +450,7 @@ class AsyncClient:
             sub._update(reply["result"])
             self._subscription = sub
 
-        return (await self.request({"type": "subscribe", **fields}, on_ack=on_ack))["result"]
+        return (await self._checked({"type": "subscribe", **fields}, on_ack=on_ack))["result"]
 
     async def wait_until(self, t_s: float | None = None, mode=None, timeout_s: float = 60.0) -> dict:
         """The first frame, published after the last command's reply, at or past simulated time

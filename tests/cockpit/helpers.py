@@ -1,10 +1,10 @@
 """Shared helpers of the cockpit tests: a real server in a subprocess (python run_sim.py serve
-on a free loopback port) and a small websocket client on the `websockets` library."""
+on a free loopback port) and the tests' websocket client, cockpit.client's AsyncClient keeping
+every message for the tests to look at."""
 
 from __future__ import annotations
 
 import asyncio
-import json
 import signal
 import socket
 import subprocess
@@ -13,7 +13,8 @@ import time
 from pathlib import Path
 
 import httpx
-import websockets
+
+from cockpit.client import AsyncClient
 
 ROOT = Path(__file__).resolve().parents[2]
 TOKEN = "test-token-0123456789"
@@ -72,73 +73,54 @@ class ServerProcess:
         return self.ws_base + q
 
 
-class Client:
-    """A websocket client that sorts what it receives: the newest telemetry and status, the
-    rest (replies, print-out, faults) in order."""
+class Client(AsyncClient):
+    """cockpit.client.AsyncClient (the connection, the reader, replies matched by id) keeping
+    what the tests look at: every telemetry message with its receive time (``telemetry``, while
+    ``keep_telemetry``), the newest pushed ``status`` (an attribute here), and everything else
+    that is not a reply to one of its requests in order (``others``, taken by ``wait_for``).
+    ``request`` returns the reply whatever it is (ack or error): the tests check it."""
 
-    def __init__(self, ws):
-        self.ws = ws
-        self.hello = None
+    def __init__(self, url, **kw):
+        super().__init__(url, timeout_s=10.0, **kw)
         self.telemetry = []  # (receive time, message)
-        self.status = None
+        self.status = None  # shadows AsyncClient.status(): the tests read the pushed message
         self.others = []
-        self._next_id = 1
-        self._cond = asyncio.Condition()
-        self._task = None
         self.keep_telemetry = True
 
     @classmethod
     async def connect(cls, url, **kw):
-        ws = await websockets.connect(url, max_size=2**22, **kw)
-        c = cls(ws)
-        c._task = asyncio.create_task(c._reader())
-        c.hello = await c.wait_for(lambda m: m["type"] == "hello", timeout=10)
+        c = cls(url, max_size=2**22, **kw)
+        await AsyncClient.connect(c)
+        await c.wait_for(lambda m: m["type"] == "hello", timeout=10)  # the first hello: c.hello
         return c
 
-    async def _reader(self):
-        try:
-            async for text in self.ws:
-                m = json.loads(text)
-                now = time.perf_counter()
-                async with self._cond:
-                    if m["type"] == "telemetry":
-                        if self.keep_telemetry:
-                            self.telemetry.append((now, m))
-                    elif m["type"] == "status":
-                        self.status = m
-                    else:
-                        self.others.append(m)
-                    self._cond.notify_all()
-        except websockets.ConnectionClosed:
-            pass
-        finally:
-            async with self._cond:
-                self._cond.notify_all()
+    def _dispatch(self, m):
+        if super()._dispatch(m):
+            return True
+        kind = m.get("type")
+        if kind == "telemetry":
+            if self.keep_telemetry:
+                self.telemetry.append((time.perf_counter(), m))
+        elif kind == "status":
+            self.status = m
+        else:
+            self.others.append(m)
+        return False
 
     async def wait_for(self, pred, timeout=5.0, consume=True):
-        async def find():
-            async with self._cond:
-                while True:
-                    for i, m in enumerate(self.others):
-                        if pred(m):
-                            if consume:
-                                del self.others[i]
-                            return m
-                    if self._task.done():
-                        raise ConnectionError(f"connection closed ({self.ws.close_code})")
-                    await self._cond.wait()
-        return await asyncio.wait_for(find(), timeout)
+        def find():
+            for i, m in enumerate(self.others):
+                if pred(m):
+                    if consume:
+                        del self.others[i]
+                    return m
+            return None
 
-    async def send(self, obj):
-        await self.ws.send(obj if isinstance(obj, (str, bytes)) else json.dumps(obj))
+        return await self._until(find, timeout, "a message")
 
     async def request(self, obj, timeout=10.0):
         """Send with an id; the ack or error that answers it."""
-        mid = self._next_id
-        self._next_id += 1
-        await self.send({**obj, "id": mid})
-        return await self.wait_for(lambda m: m.get("id") == mid and m["type"] in ("ack", "error", "recordings",
-                                                                                   "pong"), timeout)
+        return await self.exchange(obj, timeout)
 
     async def latest(self, timeout=5.0):
         t0 = time.perf_counter()
@@ -148,14 +130,6 @@ class Client:
                 raise TimeoutError("no telemetry")
             await asyncio.sleep(0.005)
         return self.telemetry[-1][1]
-
-    async def close(self):
-        await self.ws.close()
-        if self._task:
-            try:
-                await asyncio.wait_for(self._task, 5)
-            except Exception:
-                pass
 
 
 async def press(c: Client, name: str):
