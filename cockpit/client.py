@@ -193,6 +193,7 @@ class AsyncClient:
         self.bytes_received = 0
         self.messages_received = 0
         self.telemetry_received = 0
+        self.telemetry_bytes = 0  # of bytes_received (JSON text is ASCII: characters are bytes)
         self._printouts: list[dict] = []
         self._dumps: list[dict] = []
         self._dump_mark = 0  # wait_dump looks from here (the DUMPs typed since the last command)
@@ -253,6 +254,8 @@ class AsyncClient:
                     m = json.loads(text)
                 except ValueError:
                     continue
+                if m.get("type") == "telemetry":
+                    self.telemetry_bytes += len(text)
                 self._dispatch(m)
                 self._check_watchers()
         except websockets.ConnectionClosed:
@@ -662,7 +665,7 @@ class Client:
 
 
 _STATE = ("hello", "last_status", "last_frame", "footprint", "events", "role", "note", "bytes_received",
-          "messages_received", "telemetry_received", "closed", "http_base", "ws_url", "token")
+          "messages_received", "telemetry_received", "telemetry_bytes", "closed", "http_base", "ws_url", "token")
 
 
 def _blocking(name):
