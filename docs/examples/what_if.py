@@ -32,16 +32,16 @@ def fly(c: Client, change: bool):
     c.wait_until(mode="HOLD")
     if change:
         c.takeover(False)
-    return held["t_s"], c.history(CHANNELS, start_s=held["t_s"], end_s=UNTIL_S)
+    return held["t_s"], c.history(CHANNELS, start_s=CHANGE_S - 10.0, end_s=UNTIL_S)
 
 
 with Client(sys.argv[1]) as c:
     t_base, base = fly(c, change=False)
     t_what, what = fly(c, change=True)
 
-n = min(len(base), len(what))
-assert np.array_equal(base["t_s"][:n], what["t_s"][:n])  # the same frames: DLT 1 s at 20x
-print(f"manual, tdot_cmd +5 degR/s from T = {t_what:.0f} s; at T = {what['t_s'][n - 1]:.0f} s:")
+# the two flights' frames (DLT 1 s at 20x) compared at the last time both recorded
+t_end = np.intersect1d(base["t_s"], what["t_s"])[-1]
+b, w = base[base["t_s"] == t_end][0], what[what["t_s"] == t_end][0]
+print(f"manual, tdot_cmd +5 degR/s from T = {t_what:.0f} s; at T = {t_end:.0f} s:")
 for name in CHANNELS:
-    print(f"  {name:10s} nominal {base[name][n - 1]:12.3f}   what-if {what[name][n - 1]:12.3f}   "
-          f"difference {what[name][n - 1] - base[name][n - 1]:+10.3f}")
+    print(f"  {name:10s} nominal {b[name]:12.3f}   what-if {w[name]:12.3f}   difference {w[name] - b[name]:+10.3f}")
