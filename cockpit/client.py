@@ -630,7 +630,12 @@ class Client:
             raise
 
     def connect(self) -> "Client":
-        self._run(self._async.connect())
+        """Connect (and wait for the hello); a refused connection closes this client's thread."""
+        try:
+            self._run(self._async.connect())
+        except BaseException:
+            self.close()
+            raise
         return self
 
     def close(self):
@@ -644,11 +649,7 @@ class Client:
             self._loop.close()
 
     def __enter__(self):
-        try:
-            return self.connect()
-        except BaseException:
-            self.close()
-            raise
+        return self.connect()
 
     def __exit__(self, *exc):
         self.close()

@@ -6,6 +6,7 @@ import math
 import re
 import time
 
+import httpx
 import numpy as np
 import pyarrow.parquet as pq
 import pytest
@@ -173,6 +174,14 @@ def test_refused_commands_raise_with_the_servers_reason(server):
     with pytest.raises(ConnectionFailed, match="valid token") as wrong:
         Client(server.base, role="instructor", token="wrong").connect()
     assert wrong.value.code == 4401
+    # the history endpoint, over plain HTTP: each bad parameter a 400 naming it, as JSON
+    for query, field in (("channels=h_ft&channels=v_fps", "channels"), ("channel=h_ft", "channel"),
+                         ("start_s=nan", "start_s"), ("start_s=-1", "start_s"), ("end_s=1e400", "end_s"),
+                         ("flight=1.5", "flight"), ("channels=", "channels"), ("channels=h_ft,,T", "channels.1")):
+        r = httpx.get(f"{server.base}/api/history?{query}", timeout=10)
+        assert r.status_code == 400 and r.json()["type"] == "error" and field in r.json()["fields"], (query, r.text)
+    ok = httpx.get(f"{server.base}/api/history?channels=h_ft&start_s=0", timeout=10).json()
+    assert ok["type"] == "history" and ok["channels"] == ["t_s", "h_ft"] and ok["rows"] == len(ok["columns"]["h_ft"])
 
 
 def test_async_client_is_the_same_client(server):
