@@ -34,14 +34,16 @@ import time
 from collections import deque
 from pathlib import Path
 
-from fastapi import FastAPI, HTTPException, WebSocket, WebSocketDisconnect
-from fastapi.responses import FileResponse, HTMLResponse, Response
+from fastapi import FastAPI, HTTPException, Request, WebSocket, WebSocketDisconnect
+from fastapi.responses import FileResponse, HTMLResponse, JSONResponse, Response
 from fastapi.staticfiles import StaticFiles
 
+from cockpit import history
 from cockpit import protocol as P
 from cockpit.limits import DEFAULT_BURST, DEFAULT_RATE_PER_S, InputCoalescer, RateLimit
 from cockpit.origins import Origins, station_urls
 from cockpit.pacing import CoreBusy
+from cockpit.subscriptions import fan_out_telemetry, subscribe
 from cockpit.session import RUN_FILES, Core, list_runs, resolve_run, scenario_names
 from sim_core import __version__
 from sim_core.dos.mode_control import BUTTONS, ModeError
@@ -58,7 +60,7 @@ PERMISSIONS = {
     "button": ("instructor",), "tic": ("instructor",), "failure": ("instructor",), "time_scale": ("instructor",),
     "takeover": ("instructor",), "scenario": ("instructor",), "recordings": ("instructor",),
     "replay": ("instructor",), "debug": ("instructor",), "slider": ("pilot", "instructor"),
-    "control": ("pilot", "instructor"), "ping": P.ROLES,
+    "control": ("pilot", "instructor"), "ping": P.ROLES, "subscribe": P.ROLES,
 }
 
 
@@ -181,6 +183,7 @@ class Client:
         self.wake = asyncio.Event()
         self.sent = 0
         self.replaced = 0  # telemetry frames overwritten before this client took them
+        self.subscription = None  # cockpit.subscriptions.Subscription; None: the default stream
         self.closed = False
 
     def put_telemetry(self, text: str):
@@ -274,10 +277,8 @@ class Hub:
         if frame is None or frame.get("seq") == self._last_seq:
             return
         self._last_seq = frame.get("seq")
-        text = P.telemetry_text(frame)
         self.frames_out += 1
-        for c in list(self.clients.values()):
-            c.put_telemetry(text)
+        fan_out_telemetry(frame, list(self.clients.values()))
 
     def _fan_footprint(self, text: str):
         self.footprint_text = text
@@ -410,6 +411,9 @@ class Hub:
         try:
             if kind == "ping":
                 return c.put({"type": "pong", "id": mid})
+            if kind == "subscribe":
+                return c.put({"type": "ack", "of": kind, "id": mid, "result": subscribe(c, msg),
+                              "seq": self.core.pacer.seq})
             if kind == "takeover":
                 self.takeover = msg.active
                 self.broadcast({"type": "takeover", "active": self.takeover})
@@ -445,7 +449,7 @@ class Hub:
                 return c.put(_error(f"{kind}: not handled", id=mid))
         except Exception as exc:  # never let one message take the server down
             return c.put(_refusal(kind, exc, mid))
-        c.put({"type": "ack", "of": kind, "id": mid, "result": result})
+        c.put({"type": "ack", "of": kind, "id": mid, "result": result, "seq": self.core.pacer.seq})
         if kind in ("button", "tic", "time_scale", "control", "failure", "scenario", "replay"):
             self.status_soon()
 
@@ -611,6 +615,31 @@ def create_app(config: ServerConfig | None = None) -> FastAPI:
     async def api_status():
         # the last status published (1 Hz and soon after a change): a poller never reaches the core
         return Response(state["hub"].last_status_text, media_type="application/json")
+
+    @app.get("/api/history")
+    async def api_history(request: Request):
+        """The live recording so far by channel and time span (cockpit/history.py); no token: it
+        is what every observer's telemetry shows."""
+        hub: Hub = state["hub"]
+        params = request.query_params
+        repeated = sorted({k for k in params.keys() if len(params.getlist(k)) > 1})
+        try:
+            if repeated:
+                raise P.ProtocolError(f"history: {', '.join(repeated)} given more than once",
+                                      {k: "given more than once" for k in repeated})
+            q = P.parse_history_query(dict(params))
+            sel = await hub.core_call(lambda: history.select(hub.core.live.ex, q))
+        except P.ProtocolError as exc:
+            return JSONResponse(_error(exc.reason, exc.fields), status_code=400)
+        except history.HistoryError as exc:
+            return JSONResponse(_error(exc.reason, exc.fields), status_code=exc.status)
+        except asyncio.TimeoutError:
+            return JSONResponse(_error("history: the core did not answer in time"), status_code=503)
+        live = hub.core.live
+        extra = {"source": "live", "scenario": live.scenario.name,
+                 "run": live.run_dir.name if live.run_dir is not None else None}
+        text = await asyncio.to_thread(history.body, sel, q, extra)
+        return Response(text, media_type="application/json")
 
     def _check_token(token: str | None):
         if not token or not hmac.compare_digest(token.encode(), config.token.encode()):
