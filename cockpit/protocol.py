@@ -62,6 +62,9 @@ SLIDERS = {
                   "description": "bank-angle trim added to the bank command"},
 }
 CONTROL_MODES = ("auto", "manual")
+# the 3D view's camera modes (cockpit/scene3d.py), chase the default; the track ribbon's channels
+VIEWS = ("chase", "cockpit", "orbit", "globe")
+TRACK_CHANNELS = tuple(v.name for v in C.VARIABLES if v.displayed)
 
 
 class ProtocolError(Exception):
@@ -173,6 +176,20 @@ class Replay(_Msg):
         return self
 
 
+class View3D(_Msg):
+    """The 3D view's camera mode and/or the channel its track ribbon is coloured by (one view for
+    every viewer of the viser page, as its panel's dropdowns are)."""
+    type: Literal["view3d"]
+    view: Optional[Literal[VIEWS]] = None  # type: ignore[valid-type]
+    track_channel: Optional[Literal[TRACK_CHANNELS]] = None  # type: ignore[valid-type]
+
+    @model_validator(mode="after")
+    def _what(self):
+        if self.view is None and self.track_channel is None:
+            raise ValueError("view3d: give view and/or track_channel")
+        return self
+
+
 class Ping(_Msg):
     type: Literal["ping"]
 
@@ -185,10 +202,10 @@ class Debug(_Msg):
 
 
 ClientMessage = Annotated[Union[Button, Tic, Slider, Control, Failure, TimeScale, Takeover, Scenario, Recordings,
-                                Replay, Ping, Debug], Field(discriminator="type")]
+                                Replay, View3D, Ping, Debug], Field(discriminator="type")]
 _ADAPTER = TypeAdapter(ClientMessage)
 MESSAGE_TYPES = ("button", "tic", "slider", "control", "failure", "time_scale", "takeover", "scenario",
-                 "recordings", "replay", "ping", "debug")
+                 "recordings", "replay", "view3d", "ping", "debug")
 
 
 def _no_constants(name):

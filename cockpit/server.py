@@ -50,7 +50,7 @@ PERMISSIONS = {
     "button": ("instructor",), "tic": ("instructor",), "failure": ("instructor",), "time_scale": ("instructor",),
     "takeover": ("instructor",), "scenario": ("instructor",), "recordings": ("instructor",),
     "replay": ("instructor",), "debug": ("instructor",), "slider": ("pilot", "instructor"),
-    "control": ("pilot", "instructor"), "ping": P.ROLES,
+    "control": ("pilot", "instructor"), "view3d": ("pilot", "instructor"), "ping": P.ROLES,
 }
 
 
@@ -214,6 +214,8 @@ class Hub:
         self.loop.call_soon_threadsafe(self._on_event, kind, payload)
 
     def publish_footprint(self, msg: dict):  # the predictor feed's thread
+        if self.scene3d is not None:
+            self.scene3d.set_footprint(msg)  # drawn by the 3D view's own thread
         text = P.dumps(msg)
         try:
             self.loop.call_soon_threadsafe(self._fan_footprint, text)
@@ -390,6 +392,14 @@ class Hub:
                     result = await self.core_call(lambda: core.cmd_replay_seek(msg.seek_s), timeout=60)
                 else:
                     result = await self.core_call(lambda: core.cmd_replay(msg.run, msg.time_scale), timeout=30)
+            elif kind == "view3d":  # the 3D view's thread applies it; the core is not involved
+                if self.scene3d is None or self.scene3d.server is None:
+                    raise ValueError("the 3D view is not running on this server")
+                if msg.view is not None:
+                    self.scene3d.set_view(msg.view)
+                if msg.track_channel is not None:
+                    self.scene3d.set_track_channel(msg.track_channel)
+                result = {"view": self.scene3d.view, "track_channel": self.scene3d.track_channel}
             elif kind == "debug" and msg.action.startswith("predictor_"):
                 result = await self._predictor_debug(msg.action)
             elif kind == "debug":
@@ -409,7 +419,7 @@ class Hub:
             log.exception("command %s failed", kind)
             return c.put(_error(f"{kind}: failed: {exc!r}", id=mid))
         c.put({"type": "ack", "of": kind, "id": mid, "result": result})
-        if kind in ("button", "tic", "time_scale", "control", "failure", "scenario", "replay"):
+        if kind in ("button", "tic", "time_scale", "control", "failure", "scenario", "replay", "view3d"):
             self.status_soon()
 
 

@@ -112,7 +112,8 @@ class Vehicle:
 # Loader
 # ------------------------------------------------------------------------------------------------
 
-_TOP_KEYS = {"name", "description", "mass", "geometry", "surfaces", "rudder", "fg1", "fg2", "jets"}
+# "outline" is the drawn shape (cockpit.glider3d), read there; the physics does not use it
+_TOP_KEYS = {"name", "description", "mass", "geometry", "surfaces", "rudder", "fg1", "fg2", "jets", "outline"}
 _MASS_KEYS = ("mass_slug", "ixx_slug_ft2", "iyy_slug_ft2", "izz_slug_ft2")
 _GEOMETRY_KEYS = ("s_ft2", "b_ft", "c_ft", "nose_radius_ft")
 _SURFACE_KEYS = (

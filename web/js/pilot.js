@@ -48,6 +48,7 @@
     document.body.dataset.role = h.role || "";
     if (h.note) flash(h.note);
     if (h.status) onStatus(h.status);
+    if (h.scene3d) showViewMode(h.scene3d);
     if (h.sliders) configureSliders(h.sliders);
     if (h.control) setControl(h.control, false);
     const frame = $('[data-view="viser"]');
@@ -208,6 +209,7 @@
     }
     if (s.control) setControl(s.control, false);
     if (s.takeover !== undefined) document.body.classList.toggle("taken-over", !!s.takeover);
+    if (s.scene3d) showViewMode(s.scene3d);
   }
   client.on("takeover", (m) => {
     document.body.classList.toggle("taken-over", !!m.active);
@@ -393,6 +395,21 @@
       if (["127.0.0.1", "localhost", "0.0.0.0"].includes(u.hostname)) u.hostname = location.hostname;
       frame.setAttribute("src", u.toString());
     }
+  });
+
+  // the 3D view's camera mode (one for every viewer: the viser panel's "view" dropdown is the same
+  // setting); the select follows the server's status unless the pilot has just changed it
+  const viewSelect = $("[data-view-mode]");
+  let viewSentAt = 0;
+  function showViewMode(sc) {
+    viewSelect.disabled = !sc.running;
+    if (sc.view && viewSelect.value !== sc.view && document.activeElement !== viewSelect &&
+        performance.now() - viewSentAt > 1500) viewSelect.value = sc.view;
+    viewSelect.dataset.current = sc.view || "";
+  }
+  viewSelect.addEventListener("change", () => {
+    viewSentAt = performance.now();
+    client.send({ type: "view3d", view: viewSelect.value });
   });
 
   // first paint of the scope before any telemetry
