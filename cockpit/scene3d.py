@@ -43,7 +43,7 @@ from cockpit.glider3d import load_glider
 from cockpit.pacing import wall_clock
 from cockpit.protocol import TRACK_CHANNELS, VIEWS  # the wire's names are the scene's
 from sim_core import variables as C
-from sim_core.analog.attitude import aero_angles, dcm_from_euler, velocity_direction_ned
+from sim_core.analog.attitude import aero_angles, dcm_from_euler, quaternion_from_dcm, velocity_direction_ned
 from sim_core.digital.earth import WGS84_RE_FT
 from sim_core.units import FT_PER_M
 
@@ -56,7 +56,7 @@ CHASE_SPAN_FRACTION = 0.6  # the glider's farthest point out, as a share of the 
 CHASE_LENGTH_FRACTION = 0.92  # at most, of the half-height (the length stands up at high alpha)
 CHASE_ELEVATION_DEG = 12.0
 CHASE_AZIMUTH_DEG = 25.0  # from the left-rear quarter: alpha shows as the nose's rise above the path
-COCKPIT_FOV_DEG = 100.0  # vertical: at alpha 40 deg the horizon is ~48 deg below the nose
+COCKPIT_FOV_DEG = 120.0  # vertical: at alpha 45 deg the horizon is ~53 deg below the nose
 CLOSE_FOV_DEG = 50.0
 TRACK_CHANNEL = "Ts_R"
 FT_KM = 1.0 / UNIT_FT
@@ -92,9 +92,10 @@ def surface_point(lat: float, lon: float, h_ft: float = 0.0, exaggeration: float
 
 
 def wxyz_of(matrix: np.ndarray) -> np.ndarray:
-    import viser.transforms as vtf
-
-    return vtf.SO3.from_matrix(np.asarray(matrix, float)).wxyz
+    """(w, x, y, z) of a rotation matrix, by sim_core's kernel (Shepperd's method)."""
+    q = np.empty(4)
+    quaternion_from_dcm(np.ascontiguousarray(matrix, dtype=float), q)
+    return q
 
 
 def matrix_of(wxyz) -> np.ndarray:
@@ -218,6 +219,7 @@ class Scene3D:
         self._times = deque(maxlen=128)
         self._cost = deque(maxlen=512)
         self._track_rows = []  # telemetry rows along the flight (every ~1 km, thinned past 4000)
+        self._track_last = None  # the newest one's position (true altitude)
         self._last_t = None
         self._last_seq = None
         self._target = None
@@ -325,6 +327,8 @@ class Scene3D:
         """Start the track from these telemetry rows (a replay's past, the screenshots' flight)."""
         self._track_rows = [np.asarray(r, float).copy() for r in rows[:: max(1, len(rows) // 3000)]]
         self._last_t = float(self._track_rows[-1][C.CH_T_S]) if self._track_rows else None
+        self._track_last = None if not self._track_rows else surface_point(*(math.radians(self._track_rows[-1][c]) for c in (
+            C.CH_LAT_DEG, C.CH_LON_DEG)), self._track_rows[-1][C.CH_H_FT])
         self._dirty.add("track")
 
     def drawn_glider_points(self) -> np.ndarray:
@@ -443,7 +447,7 @@ class Scene3D:
         dirty, self._dirty = self._dirty, set()
         t = frame["t_s"]
         if self._last_t is not None and t < self._last_t - 1e-9:
-            self._track_rows = []  # IC / a new session: a new track
+            self._track_rows, self._track_last = [], None  # IC / a new session: a new track
         self._last_t = t
         globe = self.view == "globe"
         pose = pose_of(row, self._exaggeration())
@@ -457,22 +461,25 @@ class Scene3D:
                 self._cap_centre = None
                 for name in ("/cap/earth", "/cap/graticule"):
                     s.scene.add_frame(name, show_axes=False, visible=False)  # hide the cap
-        with s.atomic():
-            self.vehicle.position = tuple(pose["pos"])
-            self.vehicle.wxyz = tuple(pose["wxyz"])
-            self.vehicle.visible = not globe
-            self.marker.visible = globe
-            if globe:
-                self.marker.position = tuple(pose["pos"])
-            self._surfaces(row)
-            if not globe:
-                self.vv.position = tuple(pose["pos"])
-                self.vv.wxyz = tuple(wxyz_of(look_rotation(pose["vel"], pose["up"])))
+        with s.atomic():  # one batch of messages a frame (and one wake-up of viser's loop)
+            self._frame(row, pose, dirty, slow, t, globe)
+
+    def _frame(self, row, pose, dirty, slow, t, globe):
+        self.vehicle.position = tuple(pose["pos"])
+        self.vehicle.wxyz = tuple(pose["wxyz"])
+        self.vehicle.visible = not globe
+        self.marker.visible = globe
+        if globe:
+            self.marker.position = tuple(pose["pos"])
+        self._surfaces(row)
         if not globe:
+            self.vv.position = tuple(pose["pos"])
+            self.vv.wxyz = tuple(wxyz_of(look_rotation(pose["vel"], pose["up"])))
             self._earth_cap(row, pose)
-        if not self._track_rows or np.linalg.norm(pose_of(self._track_rows[-1], 1.0)["pos"]
-                                                 - pose_of(row, 1.0)["pos"]) > 1.0:
+        here = surface_point(math.radians(row[C.CH_LAT_DEG]), math.radians(row[C.CH_LON_DEG]), row[C.CH_H_FT])
+        if self._track_last is None or np.linalg.norm(here - self._track_last) > 1.0:  # a point every km
             self._track_rows.append(row.copy())
+            self._track_last = here
             if len(self._track_rows) > 4000:
                 self._track_rows = self._track_rows[::2]
         if (slow or "track" in dirty) and len(self._track_rows) > 1:
@@ -549,13 +556,13 @@ class Scene3D:
                 continue
             lons = np.radians(np.arange(math.degrees(lon0) - span / max(0.05, math.cos(math.radians(lat))) - 1,
                                         math.degrees(lon0) + span / max(0.05, math.cos(math.radians(lat))) + 1, 0.1))
-            segs += self._cap_lines([(math.radians(lat), lo) for lo in lons], centre, rot, up, theta_max)
+            segs += self._cap_lines(np.full(len(lons), math.radians(lat)), lons, centre, rot, up, theta_max)
         lon_span = span / max(0.05, math.cos(lat0)) + 1
         for lon in range(int(math.floor((math.degrees(lon0) - lon_span) / step) * step),
                          int(math.degrees(lon0) + lon_span) + step, step):
             lats = np.radians(np.clip(np.arange(math.degrees(lat0) - span - 1, math.degrees(lat0) + span + 1, 0.1),
                                       -89.9, 89.9))
-            segs += self._cap_lines([(la, math.radians(lon)) for la in lats], centre, rot, up, theta_max)
+            segs += self._cap_lines(lats, np.full(len(lats), math.radians(lon)), centre, rot, up, theta_max)
         if segs:
             s.add_line_segments("/cap/graticule", np.array(segs, np.float32), colors=(95, 135, 180), thickness=1.0,
                                 thickness_units="screen", wxyz=tuple(wxyz_of(rot)), position=tuple(centre))
@@ -563,11 +570,14 @@ class Scene3D:
         self._cap_centre, self._cap_h, self._cap_margin = up.copy(), theta_h, margin
 
     @staticmethod
-    def _cap_lines(latlons, centre, rot, up, theta_max):
-        pts = np.array([surface_point(la, lo, 330.0) for la, lo in latlons])
-        keep = pts @ up / np.linalg.norm(pts, axis=1) > math.cos(theta_max)
+    def _cap_lines(lat, lon, centre, rot, up, theta_max):
+        """Segments (in the cap's frame) of the polyline through (lat, lon) arrays, inside the cap."""
+        r = (EARTH_RADIUS_FT + 330.0) / UNIT_FT  # 100 m above the ground
+        pts = r * np.column_stack([np.cos(lat) * np.cos(lon), np.cos(lat) * np.sin(lon), np.sin(lat) + 0 * lon])
+        keep = pts @ up / r > math.cos(theta_max)
         local = (pts - centre) @ rot
-        return [[local[i], local[i + 1]] for i in range(len(pts) - 1) if keep[i] and keep[i + 1]]
+        both = keep[:-1] & keep[1:]
+        return list(np.stack([local[:-1], local[1:]], 1)[both])
 
     def _send_track(self):
         rows = np.array(self._track_rows + ([self.last_row] if self.last_row is not None else []))
@@ -582,11 +592,11 @@ class Scene3D:
         s = self.server.scene
         globe = self.view == "globe"
         s.add_line_segments("/track", np.stack([local[:-1], local[1:]], 1), np.stack([col[:-1], col[1:]], 1),
-                            thickness=4.0 if globe else 0.35 * self.model.span_ft * FT_KM,  # a third of the span wide
+                            thickness=4.0 if globe else 0.08 * self.model.span_ft * FT_KM,  # 6 ft wide beside the glider
                             thickness_units="screen" if globe else "world", position=tuple(origin))
         ground = pts / np.linalg.norm(pts, axis=1, keepdims=True) * (R_KM + 0.3)
         gl = (ground - origin).astype(np.float32)
-        s.add_line_segments("/ground_track", np.stack([gl[:-1], gl[1:]], 1), colors=(250, 150, 60), thickness=2.0,
+        s.add_line_segments("/ground_track", np.stack([gl[:-1], gl[1:]], 1), colors=(160, 160, 170), thickness=1.5,
                             thickness_units="screen", position=tuple(origin))
 
     def _send_target(self):
@@ -669,7 +679,7 @@ class Scene3D:
         mid = np.mean(pts, axis=0)
         mid /= np.linalg.norm(mid)
         spread = max(math.acos(min(1.0, float(np.dot(mid, p)))) for p in pts)
-        dist = R_KM * (1.0 + 0.9 * max(0.35, spread) / math.tan(0.5 * cam.fov))
+        dist = max(1.1 / math.sin(0.5 * cam.fov), 1.0 + 0.9 * spread / math.tan(0.5 * cam.fov)) * R_KM  # all of it
         # seen from 30 deg toward the pole of the track's hemisphere, so the altitude profile shows
         north = np.array([0.0, 0.0, 1.0]) - mid[2] * mid
         north = north / np.linalg.norm(north) if np.linalg.norm(north) > 1e-6 else np.array([1.0, 0.0, 0.0])
@@ -677,7 +687,7 @@ class Scene3D:
         eye = math.cos(math.radians(30)) * mid + math.sin(math.radians(30)) * side
         cam.up_direction = (0.0, 0.0, 1.0)
         cam.position = tuple(eye * dist)
-        cam.look_at = tuple(mid * R_KM)
+        cam.look_at = tuple(mid * 0.5 * R_KM)  # between the Earth's centre and the track
 
 
 __all__ = ["Scene3D", "VIEWS", "chase_camera", "cockpit_camera", "drawn_aero_angles_deg", "pose_of",

@@ -6,8 +6,8 @@ flown entry, in headless Chromium with software WebGL (SwiftShader): the picture
 
 RUN_DIR is a batch run folder (``python run_sim.py batch nominal --out RUN_DIR``); its
 telemetry.parquet is fed to the scene as the core would feed it (the flown track up to each
-instant, then the frame of that instant). Writes ``scene3d_VIEW_tNNNN.png`` and prints what each
-shot shows (the glider's share of the view's width in the chase mode, from the browser's camera).
+instant, then the frame of that instant; the orbit shot after a mouse drag across the view).
+Writes ``scene3d_VIEW_tNNNN.png`` and prints what each shot shows (the glider's share of the view's width in the chase mode, from the browser's camera).
 """
 
 from __future__ import annotations
@@ -104,7 +104,15 @@ def main(argv=None):
                     row = feed(scene, slot, rows, t, seq)
                     scene.set_view(view)
                     time.sleep(a.settle)
+                    if view == "orbit":  # turn it with the mouse: a drag across the view, then let it follow
+                        page.mouse.move(w * 0.45, h * 0.5)
+                        page.mouse.down()
+                        page.mouse.move(w * 0.75, h * 0.42, steps=12)
+                        page.mouse.up()
+                        time.sleep(a.settle)
                     path = a.out / f"scene3d_{view}_t{int(round(row[C.CH_T_S])):04d}.png"
+                    if scene.error:
+                        raise SystemExit(f"the scene failed: {scene.error}")
                     page.screenshot(path=str(path))
                     print(f"{path.name}: t = {row[C.CH_T_S]:.0f} s, h = {row[C.CH_H_FT]:,.0f} ft, "
                           f"alpha {row[C.CH_ALPHA_DEG]:.1f}, bank {row[C.CH_BANK_DEG]:.1f}, Ts {row[C.CH_TS_R]:.0f} R"

@@ -163,11 +163,26 @@ def server(tmp_path_factory):
 
 
 @pytest.fixture(scope="session")
-def browser():
-    with sync_api.sync_playwright() as p:
-        b = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
-        yield b
-        b.close()
+def playwright():
+    with sync_api.sync_playwright() as p:  # one per session: the sync API cannot nest
+        yield p
+
+
+@pytest.fixture(scope="session")
+def browser(playwright):
+    b = playwright.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
+    yield b
+    b.close()
+
+
+@pytest.fixture(scope="session")
+def gl_browser(playwright):
+    """Chromium with software WebGL (SwiftShader), for the viser page of the 3D view."""
+    from tools.scene3d_shots import CHROMIUM_ARGS as GL_ARGS
+
+    b = playwright.chromium.launch(executable_path=CHROMIUM, args=GL_ARGS)
+    yield b
+    b.close()
 
 
 @pytest.fixture(scope="session")

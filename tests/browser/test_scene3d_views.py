@@ -1,0 +1,102 @@
+"""The 3D view in a real browser with software WebGL (SwiftShader): the camera modes switched from
+the pilot's page and from the viser panel, and the chase camera's framing and the drawn attitude
+judged from the camera the browser itself reports (its field of view, aspect and pose)."""
+
+from __future__ import annotations
+
+import math
+import time
+
+from conftest import SCREENSHOTS, free_port
+from tools.scene3d_shots import wait_client
+
+from cockpit.pacing import LatestSlot
+from cockpit.scene3d import VIEWS, Scene3D, chase_camera, drawn_aero_angles_deg, pose_of
+from sim_core import variables as C
+from tests.cockpit.test_scene3d import flight_row
+
+
+def _until(pred, timeout=30.0, what="condition"):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        value = pred()
+        if value:
+            return value
+        time.sleep(0.1)
+    raise AssertionError(f"{what}: not reached in {timeout} s")
+
+
+def test_view_modes_from_the_page_and_from_the_viser_panel(gl_browser, server, instructor):
+    ctx = gl_browser.new_context(viewport={"width": 1440, "height": 900})
+    errors = []
+    try:
+        page = ctx.new_page()
+        page.on("pageerror", lambda e: errors.append(str(e)))
+        page.goto(server.base + "/")
+        page.wait_for_function("window.trfcs && window.trfcs.client && window.trfcs.client.state === 'open'",
+                               timeout=20000)
+        select = page.locator("[data-view-mode]")
+        panel = page.frame_locator('[data-view="viser"]').get_by_label("view", exact=True)
+        panel.wait_for(timeout=60000)  # the viser page inside the 3D panel has built its GUI
+        # from the page: the server's view, and the viser panel's dropdown, follow the choice
+        for view in ("cockpit", "orbit", "globe", "chase"):
+            select.select_option(view)
+            _until(lambda: server.status()["scene3d"]["view"] == view, what=f"server view {view}")
+            _until(lambda: panel.input_value() == view, what=f"viser panel shows {view}")
+        # from the viser panel (a click on its dropdown): the server and the page's choice follow
+        for view in ("globe", "cockpit", "orbit", "chase"):
+            panel.click()
+            page.frame_locator('[data-view="viser"]').get_by_role("option", name=view, exact=True).click()
+            _until(lambda: server.status()["scene3d"]["view"] == view, what=f"server view {view} from the panel")
+            _until(lambda: select.input_value() == view, what=f"page shows {view}")
+        # an observer's page cannot change everyone's view: the server refuses it, nothing changes
+        obs = ctx.new_page()
+        obs.goto(server.base + "/?view3d=off")
+        obs.wait_for_function("window.trfcs.client && window.trfcs.client.hello", timeout=20000)
+        assert obs.evaluate("window.trfcs.client.hello.role") == "observer"
+        obs.locator("[data-view-mode]").select_option("globe")
+        time.sleep(1.5)
+        assert server.status()["scene3d"]["view"] == "chase"
+    finally:
+        ctx.close()
+        server.wait_no_pilot()
+    assert not errors, errors
+
+
+def test_chase_view_frames_the_glider_in_the_browsers_own_camera(gl_browser):
+    slot = LatestSlot()
+    scene = Scene3D(slot, port=free_port()).start()
+    assert scene.error is None, scene.error
+    page = gl_browser.new_page(viewport={"width": 1280, "height": 800})
+    try:
+        row0 = flight_row(40.0, 0.0, 0.0, -1.0, 10.0)
+        slot.put({"seq": 0, "row": row0, "t_s": 0.0})
+        page.goto(scene.url())
+        client = wait_client(scene)
+        # attitudes of an entry: high alpha wings level, banked, sideslipping, low alpha banked the other way
+        for seq, (alpha, beta, bank) in enumerate([(40.0, 0.0, 0.0), (35.0, 2.0, 45.0), (58.0, -3.0, -30.0),
+                                                   (18.0, 1.0, -60.0)], start=1):
+            row = flight_row(alpha, beta, bank, -1.0, 10.0 + seq, lat=2.0 * seq, lon=-150.0 + 3.0 * seq, t_s=seq)
+            t_put = time.time()
+            slot.put({"seq": seq, "row": row, "t_s": float(seq)})
+            # the browser reports its camera once it has moved there
+            _until(lambda: client.camera.update_timestamp > t_put + 0.3 and scene.last_row is not None
+                   and scene.last_row[C.CH_T_S] == seq, what="the browser's camera after the move")
+            time.sleep(0.5)
+            cam = client.camera
+            expect = chase_camera(pose_of(row), scene._outline_km, cam.fov, cam.aspect)
+            # the camera the browser has is the chase camera (metres at a few hundred feet)
+            assert math.dist(cam.position, expect["position"]) < 1e-3, (cam.position, expect["position"])
+            width = scene.chase_span_fraction(client)
+            assert width >= 0.25, (alpha, beta, bank, width, cam.aspect)
+            a, b, m = drawn_aero_angles_deg(scene.vehicle.wxyz, row[C.CH_LAT_DEG], row[C.CH_LON_DEG],
+                                            row[C.CH_GAMMA_DEG], row[C.CH_SIGMA_DEG])
+            assert abs(a - alpha) < 0.1 and abs(b - beta) < 0.1 and abs(m - bank) < 0.1, (a, b, m)
+            print(f"\nalpha {alpha:+.0f} beta {beta:+.0f} bank {bank:+.0f}: glider spans {width:.2f} of the width "
+                  f"(aspect {cam.aspect:.2f}, fov {math.degrees(cam.fov):.0f} deg); drawn {a:.3f} {b:.3f} {m:.3f}")
+        SCREENSHOTS.mkdir(parents=True, exist_ok=True)
+        page.screenshot(path=str(SCREENSHOTS / "scene3d_chase.png"))
+        assert set(VIEWS) == {"chase", "cockpit", "orbit", "globe"}
+    finally:
+        page.close()
+        scene.stop()
