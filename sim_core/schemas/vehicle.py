@@ -88,6 +88,24 @@ Jets = create_model("Jets", __base__=FileModel,
                     **{f"jet{k}": (Jet, required()) for k in range(1, N_JETS + 1)})
 
 
+Point2 = _vector(2)
+
+
+class Outline(FileModel):
+    """The drawn shape (cockpit/glider3d.py and the oscilloscope), body axes in ft; the physics
+    does not read it."""
+
+    planform_half_ft: Annotated[list[Point2], Field(min_length=3)] = required()
+    belly_z_ft: float = required()
+    fuselage_frames_ft: Annotated[list[_vector(4)], Field(min_length=2)] = required()
+    fin_ft: Annotated[list[Point2], Field(min_length=3)] = required()
+    rudder_hinge_ft: Annotated[list[Point2], Field(min_length=2, max_length=2)] = required()
+    fin_thickness_ft: float = required(gt=0.0)
+    elevon_hinge_ft: Annotated[list[Point2], Field(min_length=2, max_length=2)] = required()
+    wing_thickness_ft: float = required(gt=0.0)
+    body_flap_ft: Annotated[list[Point2], Field(min_length=2, max_length=2)] = required()
+
+
 class VehicleFile(FileModel):
     """A vehicle: sim_core/vehicle.py."""
 
@@ -100,4 +118,5 @@ class VehicleFile(FileModel):
     fg1: Fg1 = required()
     fg2: Fg2 = required()
     jets: Jets = required()
+    outline: Outline = None
 
