@@ -167,8 +167,14 @@ class Subscription:
 
     async def close(self):
         """Back to the default stream (every channel at every frame); this iterator ends."""
-        if not self.ended and not self._client.closed:
-            await self._client._checked({"type": "subscribe", "all": True})
+        client = self._client
+
+        def detach(reply):  # in the reader: the default stream's frames are not this iterator's
+            if client._subscription is self:
+                client._subscription = None
+
+        if not self.ended and not client.closed:
+            await client._checked({"type": "subscribe", "all": True}, on_ack=detach)
         self.ended = True
 
 

@@ -3,8 +3,9 @@
 The rows are the executive's own (one per digital frame flown in OP), the very rows the run's
 telemetry.parquet / .csv are written from when the session ends, so a span read live equals the
 same span of the file. A session's recording holds every flight since it started: IC and TIC
-rebuild the machine and time starts again at 0, so the rows are split into **flights** at the
-journal's IC / TIC entries (each names the frame, i.e. the row count, where it took effect);
+rebuild the machine and time starts again at 0, so the rows are split into **flights** where
+each began (``Executive.flight_starts``: the row count at each rebuild, the frame the journal's
+IC / TIC entry names);
 ``flight`` picks one (default -1: the latest, the one flying now, possibly still empty).
 
 ``select`` runs in the core thread (it reads the executive) and copies only the rows and
@@ -31,13 +32,8 @@ class HistoryError(Exception):
 
 def flight_bounds(ex) -> list[tuple[int, int]]:
     """[(first row, end row)] of each flight of the executive's recording, in order."""
-    n = ex.frame
-    starts = {0}
-    for e in ex.entries:
-        if e.get("type") == "button" and e.get("button") in ("IC", "TIC") and 0 < e.get("frame", 0) <= n:
-            starts.add(int(e["frame"]))
-    edges = sorted(starts)
-    return [(a, b) for a, b in zip(edges, edges[1:] + [n])]
+    edges = list(ex.flight_starts)
+    return [(a, b) for a, b in zip(edges, edges[1:] + [ex.frame])]
 
 
 def select(ex, q: P.HistoryQuery) -> dict:

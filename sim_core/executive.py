@@ -286,6 +286,7 @@ class Executive:
         self.on_dump = None  # callback(record) for replay's verification
         self._chunks: list[np.ndarray] = []
         self.rows_recorded = 0
+        self.flight_starts: list[int] = []  # the row at which each flight began (IC and TIC rebuild the machine)
         self.transfers = 0  # TRA transfer sets made
         self.da_presses = 0
         self.held_s = 0.0
@@ -300,6 +301,8 @@ class Executive:
     # -- set-up -----------------------------------------------------------------------------
     def _build(self):
         """Both sections at the initial condition of self.scenario (IC)."""
+        if not self.flight_starts or self.flight_starts[-1] != self.rows_recorded:
+            self.flight_starts.append(self.rows_recorded)
         self.machine = build_machine(self.scenario)
         self.mode = Mode.IC
         self.time_scale = self.scenario.time_scale

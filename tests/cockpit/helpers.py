@@ -107,6 +107,10 @@ class Client(AsyncClient):
             self.others.append(m)
         return False
 
+    @property
+    def _task(self):  # the reader (the name these tests have used for it)
+        return self._reader_task
+
     async def wait_for(self, pred, timeout=5.0, consume=True):
         def find():
             for i, m in enumerate(self.others):

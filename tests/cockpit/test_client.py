@@ -88,6 +88,7 @@ def test_subscription_three_channels_at_10_hz_from_one_frame(server):
                 break
         more = sub.add(["q_dps"])  # var_add
         assert more["channels"] == ["h_ft", "v_fps", "q_dps"]
+        sub.pending()  # the frames received before the ack are the old list's
         added = sub.next(timeout_s=5)
         slower = sub.set_rate(2.0)  # var_cycle
         assert slower["rate_hz"] == 2.0
@@ -96,6 +97,8 @@ def test_subscription_three_channels_at_10_hz_from_one_frame(server):
         history = obs.history(["h_ft", "v_fps"])
         sub.close()
         full = obs.wait_until(mode="HOLD", timeout_s=5)
+        leftover = list(sub)  # closed: what was received before the close, then the iterator ends
+    assert all("q_dps" in f and len(f) == 5 for f in leftover), leftover[:2]
     assert all(set(f) == {"t_s", "mode", "h_ft", "v_fps"} for _, f in got), got[0]
     assert set(added) == {"t_s", "mode", "h_ft", "v_fps", "q_dps"}
     assert set(C.CHANNEL_NAMES) <= set(full)  # closed: the default stream again
