@@ -14,8 +14,8 @@ time would be 200 messages a second (more than the ~80 published), and in HOLD o
 simulated time stands still, a subscriber would get nothing and never see the mode change. The
 flight's values per second of simulated time are the recording's job (GET /api/history).
 Frames are taken on a fixed grid of period 1/rate_hz (the first published frame at or after
-each due time), so the average rate is exact; a subscriber can get at most every published
-frame (~80 Hz in OP, 20 Hz out of OP).
+each due time), so the average rate is exact as long as frames are published; a subscriber can
+get at most every published frame (~80 Hz in OP, 20 Hz out of OP).
 """
 
 from __future__ import annotations
@@ -65,9 +65,12 @@ class Subscription:
             return True
         if wall_s < self.next_due:
             return False
-        self.next_due += self.period_s
-        if self.next_due <= wall_s:  # behind by a whole period (a stall, or the first frame): re-anchor
-            self.next_due = wall_s + self.period_s
+        if self.next_due == -math.inf:  # the first frame anchors the grid
+            self.next_due = wall_s
+        # the next grid time after this frame: the grid keeps its phase, so a stall shorter than a
+        # period costs nothing, and the slots of a longer one, which no frame could fill, are not
+        # made up afterwards (no burst)
+        self.next_due += (math.floor((wall_s - self.next_due) / self.period_s) + 1) * self.period_s
         return True
 
 

@@ -26,16 +26,24 @@ def test_decimation_takes_one_frame_per_period_on_a_fixed_grid():
     assert len(taken) in (600, 601)  # 60 s at 10 Hz: the grid keeps the average exact
     gaps = np.diff(taken)
     assert gaps.min() > 0.1 - 0.0125 - 0.003 and gaps.max() < 0.1 + 0.0125 + 0.003
+    # and publication jitter up to a whole period (a loaded host) costs no frame either
+    s2 = Subscription()
+    s2.apply(sub_msg(rate_hz=10.0))
+    late = np.sort(np.arange(0.0, 60.0, 0.0125) + rng.uniform(0.0, 0.09, 4800))
+    assert len([w for w in late if s2.due(w)]) in (600, 601)
 
 
-def test_a_stall_re_anchors_instead_of_bursting():
+def test_a_stall_keeps_the_grid_without_a_burst():
     s = Subscription()
     s.apply(sub_msg(rate_hz=10.0))
-    walls = list(np.arange(0.0, 1.0, 0.0125)) + list(1.8 + np.arange(0.0, 1.0, 0.0125))  # 0.8 s without frames
-    taken = [w for w in walls if s.due(w)]
-    after = [w for w in taken if w >= 1.8]
-    # no catch-up burst: every gap at least a period less one publication period (grid rounding)
-    assert after[0] == pytest.approx(1.8) and np.diff(after).min() > 0.1 - 0.0125 - 1e-9
+    before = np.arange(0.0, 1.0, 0.0125)
+    after = 1.83 + np.arange(0.0, 1.0, 0.0125)  # 0.83 s without frames, then 80 Hz again
+    taken = np.array([w for w in np.concatenate([before, after]) if s.due(w)])
+    late = taken[taken >= 1.83]
+    assert late[0] == pytest.approx(1.83)  # the first frame after the stall goes at once
+    assert late[1] == pytest.approx(1.9, abs=0.0125 + 1e-9)  # then the grid's own phase (0, 0.1, 0.2 ...)
+    assert np.diff(late).min() > 0.0125 - 1e-9  # no catch-up of the slots the stall missed
+    assert len(late) == 11  # frames 1.83 .. 2.805: the 1.83 one, then one per grid time 1.9, 2.0 .. 2.8
 
 
 def test_var_add_and_var_cycle_semantics():
