@@ -231,6 +231,7 @@ class Scene3D:
         self._surface_state = {}
         self.last_pose = None
         self.last_row = None
+        self.anchor = np.zeros(3)  # where the scene's origin is, in Earth-fixed km
         self.view_changes = 0
 
     # -- life -------------------------------------------------------------------------------
@@ -332,8 +333,10 @@ class Scene3D:
         self._dirty.add("track")
 
     def drawn_glider_points(self) -> np.ndarray:
-        """The glider's vertices (body and control surfaces) where the scene draws them (km)."""
-        rot, pos = matrix_of(self.vehicle.wxyz), np.asarray(self.vehicle.position, float)
+        """The glider's vertices (body and control surfaces) where the scene draws them, in the
+        viewers' coordinates (km from the scene's origin, as their cameras are)."""
+        rot = matrix_of(self.vehicle.wxyz)
+        pos = np.asarray(self.vehicle.position, float) + np.asarray(self.world.position, float)
         return pos + (self.model.points_ft() * FT_KM) @ rot.T
 
     def chase_span_fraction(self, client=None) -> float:
@@ -356,8 +359,12 @@ class Scene3D:
         s.set_background_image(np.full((4, 4, 3), (6, 8, 18), np.uint8), format="png")
         s.add_light_ambient("/light/ambient", intensity=0.55)
         self._sun = s.add_light_directional("/light/sun", intensity=2.2, position=(0.0, 0.0, 1.0))
-        self._globe = [s.add_frame("/globe", show_axes=False)]
-        s.add_icosphere("/globe/earth", radius=R_KM, subdivisions=6, color=(38, 78, 140), flat_shading=False,
+        # every Earth-fixed node hangs from /world, placed at -anchor: the scene's origin is the
+        # vehicle in the close modes, so the cameras' coordinates stay small (viser drops a camera
+        # move smaller than 1e-5 of the coordinates' size: 64 m at the Earth's radius)
+        self.world = s.add_frame("/world", show_axes=False)
+        self._globe = [s.add_frame("/world/globe", show_axes=False)]
+        s.add_icosphere("/world/globe/earth", radius=R_KM, subdivisions=6, color=(38, 78, 140), flat_shading=False,
                         cast_shadow=False, receive_shadow=False)
         segs = []
         for lat in range(-80, 90, 10):
@@ -368,13 +375,13 @@ class Scene3D:
             lo = math.radians(lon)
             pts = [surface_point(la, lo, 15000.0) for la in np.radians(np.arange(-90, 91, 2))]
             segs += [[pts[i], pts[i + 1]] for i in range(len(pts) - 1)]
-        s.add_line_segments("/globe/graticule", np.array(segs, np.float32), colors=(95, 135, 180), thickness=1.2,
+        s.add_line_segments("/world/globe/graticule", np.array(segs, np.float32), colors=(95, 135, 180), thickness=1.2,
                             thickness_units="screen")
         # the vehicle: a frame at its pose, its parts (ft -> km) as children
         m, k = self.model, FT_KM
-        self.vehicle = s.add_frame("/vehicle", show_axes=False)
+        self.vehicle = s.add_frame("/world/vehicle", show_axes=False)
         mk = lambda name, part, colour, **kw: s.add_mesh_simple(  # noqa: E731
-            f"/vehicle/{name}", part.vertices_ft * k, part.faces, color=colour, side="double",
+            f"/world/vehicle/{name}", part.vertices_ft * k, part.faces, color=colour, side="double",
             flat_shading=True, cast_shadow=False, receive_shadow=False, position=tuple(np.asarray(part.origin_ft) * k),
             **kw)
         self.glider = mk("body", m.body, (232, 232, 236))
@@ -387,7 +394,7 @@ class Scene3D:
         self._deflect = {}
         self._outline_km = m.points_ft() * k  # what the chase camera frames
         # on the globe the glider is a marker (to scale it would be far below a pixel)
-        self.marker = s.add_icosphere("/marker", radius=45.0, color=(255, 230, 90), visible=False, cast_shadow=False,
+        self.marker = s.add_icosphere("/world/marker", radius=80.0, color=(255, 230, 90), visible=False, cast_shadow=False,
                                       receive_shadow=False)
         # the velocity-vector marker: a ring 0.5 km ahead along the relative velocity, 1.5 deg wide
         ang = np.linspace(0, 2 * math.pi, 41)
@@ -396,7 +403,7 @@ class Scene3D:
         ticks = [[[0.5, 0.0, -0.013], [0.5, 0.0, -0.024]], [[0.5, 0.013, 0.0], [0.5, 0.03, 0.0]],
                  [[0.5, -0.013, 0.0], [0.5, -0.03, 0.0]]]
         segs = np.concatenate([np.stack([ring[:-1], ring[1:]], 1), np.array(ticks)])
-        self.vv = s.add_line_segments("/vv", segs.astype(np.float32), colors=(90, 255, 120), thickness=2.0,
+        self.vv = s.add_line_segments("/world/vv", segs.astype(np.float32), colors=(90, 255, 120), thickness=2.0,
                                       thickness_units="screen")
         gui = srv.gui
         self._view_dd = gui.add_dropdown("view", VIEWS, initial_value=self.view,
@@ -406,7 +413,12 @@ class Scene3D:
         self._track_dd.on_update(lambda ev: self._on_track(ev.target.value))
         self._info = gui.add_markdown("waiting for telemetry")
         self._legend = gui.add_markdown("")
-        srv.on_client_connect(lambda client: self._dirty.add("view"))
+        srv.on_client_connect(self._on_connect)
+
+    def _on_connect(self, client):
+        """A new viewer (viser calls this once its browser has reported its camera: field of view,
+        aspect): its camera is set up at the next pass of the view's thread."""
+        self._dirty.add("view")
 
     def _run(self):
         period = 1.0 / self.rate_hz
@@ -459,12 +471,14 @@ class Scene3D:
             self.vv.visible = self.view == "cockpit" or self.view == "chase"
             if globe:
                 self._cap_centre = None
-                for name in ("/cap/earth", "/cap/graticule"):
+                for name in ("/world/cap/earth", "/world/cap/graticule"):
                     s.scene.add_frame(name, show_axes=False, visible=False)  # hide the cap
         with s.atomic():  # one batch of messages a frame (and one wake-up of viser's loop)
             self._frame(row, pose, dirty, slow, t, globe)
 
     def _frame(self, row, pose, dirty, slow, t, globe):
+        self.anchor = np.zeros(3) if globe else pose["pos"].copy()
+        self.world.position = tuple(-self.anchor)
         self.vehicle.position = tuple(pose["pos"])
         self.vehicle.wxyz = tuple(pose["wxyz"])
         self.vehicle.visible = not globe
@@ -543,7 +557,7 @@ class Scene3D:
         rot = np.column_stack([east, north, up])  # cap frame: x east, y north, z up
         centre = up * R_KM
         s = self.server.scene
-        s.add_mesh_simple("/cap/earth", v, f, color=(38, 78, 140), flat_shading=False, side="double",
+        s.add_mesh_simple("/world/cap/earth", v, f, color=(38, 78, 140), flat_shading=False, side="double",
                           cast_shadow=False, receive_shadow=False, wxyz=tuple(wxyz_of(rot)), position=tuple(centre))
         # the graticule within the cap, every 2 degrees, 100 m above the ground
         lat0, lon0 = math.radians(row[C.CH_LAT_DEG]), math.radians(row[C.CH_LON_DEG])
@@ -564,7 +578,7 @@ class Scene3D:
                                       -89.9, 89.9))
             segs += self._cap_lines(lats, np.full(len(lats), math.radians(lon)), centre, rot, up, theta_max)
         if segs:
-            s.add_line_segments("/cap/graticule", np.array(segs, np.float32), colors=(95, 135, 180), thickness=1.0,
+            s.add_line_segments("/world/cap/graticule", np.array(segs, np.float32), colors=(95, 135, 180), thickness=1.0,
                                 thickness_units="screen", wxyz=tuple(wxyz_of(rot)), position=tuple(centre))
         self._sun.position = tuple(up + 0.6 * east + 0.3 * north)  # light from above the region, a little east
         self._cap_centre, self._cap_h, self._cap_margin = up.copy(), theta_h, margin
@@ -591,12 +605,12 @@ class Scene3D:
         local = (pts - origin).astype(np.float32)
         s = self.server.scene
         globe = self.view == "globe"
-        s.add_line_segments("/track", np.stack([local[:-1], local[1:]], 1), np.stack([col[:-1], col[1:]], 1),
+        s.add_line_segments("/world/track", np.stack([local[:-1], local[1:]], 1), np.stack([col[:-1], col[1:]], 1),
                             thickness=4.0 if globe else 0.08 * self.model.span_ft * FT_KM,  # 6 ft wide beside the glider
                             thickness_units="screen" if globe else "world", position=tuple(origin))
         ground = pts / np.linalg.norm(pts, axis=1, keepdims=True) * (R_KM + 0.3)
         gl = (ground - origin).astype(np.float32)
-        s.add_line_segments("/ground_track", np.stack([gl[:-1], gl[1:]], 1), colors=(160, 160, 170), thickness=1.5,
+        s.add_line_segments("/world/ground_track", np.stack([gl[:-1], gl[1:]], 1), colors=(160, 160, 170), thickness=1.5,
                             thickness_units="screen", position=tuple(origin))
 
     def _send_target(self):
@@ -606,13 +620,13 @@ class Scene3D:
         s = self.server.scene
         p = surface_point(lat, lon, 0.0)
         globe = self.view == "globe"
-        s.add_icosphere("/target", radius=60.0 if globe else 3.0, color=(230, 60, 50), position=tuple(p),
+        s.add_icosphere("/world/target", radius=60.0 if globe else 3.0, color=(230, 60, 50), position=tuple(p),
                         cast_shadow=False, receive_shadow=False)
         top = surface_point(lat, lon, 200000.0 if globe else 60000.0, self._exaggeration())
-        s.add_line_segments("/target_mast", np.array([[p, top]], np.float32), colors=(230, 60, 50), thickness=3.0,
+        s.add_line_segments("/world/target_mast", np.array([[p, top]], np.float32), colors=(230, 60, 50), thickness=3.0,
                             thickness_units="screen")
         # a label is drawn over everything: only on the globe, where the target is in sight
-        s.add_label("/target_label", "target", position=tuple(top), visible=globe)
+        s.add_label("/world/target_label", "target", position=tuple(top), visible=globe)
 
     def _send_footprint(self):
         if self._footprint is None:
@@ -622,23 +636,27 @@ class Scene3D:
         if pts:
             xyz = np.array([surface_point(math.radians(a), math.radians(b), 3000.0) for a, b in pts], np.float32)
             origin = xyz.mean(axis=0)
-            s.add_point_cloud("/footprint", (xyz - origin).astype(np.float32), colors=(255, 220, 80),
+            s.add_point_cloud("/world/footprint", (xyz - origin).astype(np.float32), colors=(255, 220, 80),
                               point_size=30.0 if self.view == "globe" else 6.0, point_shape="circle",
                               precision="float32", position=tuple(origin))
         if current is not None:
             p = surface_point(math.radians(current[0]), math.radians(current[1]), 3000.0)
-            s.add_icosphere("/footprint_current", radius=20.0 if self.view == "globe" else 4.0, color=(255, 240, 120),
+            s.add_icosphere("/world/footprint_current", radius=20.0 if self.view == "globe" else 4.0, color=(255, 240, 120),
                             position=tuple(p), cast_shadow=False, receive_shadow=False)
 
     def _cameras(self, pose, dirty):
-        for cid, client in list(self.server.get_clients().items()):
+        clients = self.server.get_clients()
+        for cid in set(self._cam_state) - set(clients):
+            self._cam_state.pop(cid, None)
+        for cid, client in list(clients.items()):
             try:
                 self._camera(client, pose, dirty)
-            except (AssertionError, ValueError):
-                pass  # a client that has not sent its camera yet (or has just left)
+            except (AssertionError, ValueError, ZeroDivisionError):
+                pass  # a client that has just left
 
     def _camera(self, client, pose, dirty):
         cam = client.camera
+        pose = dict(pose, pos=pose["pos"] - self.anchor)  # in the viewer's coordinates
         state = self._cam_state.get(client.client_id)
         fresh = state is None or state[0] != self.view or "view" in dirty
         view = self.view
@@ -665,7 +683,7 @@ class Scene3D:
                 cam.up_direction = tuple(c["up"])
                 cam.position = tuple(c["position"])
                 cam.look_at = tuple(c["look_at"])
-            elif fresh:  # globe: once, then the mouse has it
+            elif fresh:  # globe (anchor at the Earth's centre): once, then the mouse has it
                 self._globe_camera(cam, pose)
         self._cam_state[client.client_id] = (view, pose["pos"].copy())
 
@@ -687,7 +705,7 @@ class Scene3D:
         eye = math.cos(math.radians(30)) * mid + math.sin(math.radians(30)) * side
         cam.up_direction = (0.0, 0.0, 1.0)
         cam.position = tuple(eye * dist)
-        cam.look_at = tuple(mid * 0.5 * R_KM)  # between the Earth's centre and the track
+        cam.look_at = tuple(mid * 0.2 * R_KM)  # near the Earth's centre, a little toward the track
 
 
 __all__ = ["Scene3D", "VIEWS", "chase_camera", "cockpit_camera", "drawn_aero_angles_deg", "pose_of",

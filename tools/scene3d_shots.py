@@ -2,7 +2,7 @@
 flown entry, in headless Chromium with software WebGL (SwiftShader): the pictures of docs/cockpit.md.
 
     python tools/scene3d_shots.py RUN_DIR [--times 150,600,1650] [--out docs/img] [--size 960x600]
-                                  [--scenario nominal]
+                                  [--scenario nominal] [--views chase,cockpit,orbit,globe]
 
 RUN_DIR is a batch run folder (``python run_sim.py batch nominal --out RUN_DIR``); its
 telemetry.parquet is fed to the scene as the core would feed it (the flown track up to each
@@ -75,6 +75,7 @@ def main(argv=None):
     ap.add_argument("--out", type=pathlib.Path, default=ROOT / "docs" / "img")
     ap.add_argument("--size", default="960x600")
     ap.add_argument("--scenario", default="nominal", help="the run's scenario (for its target)")
+    ap.add_argument("--views", default=",".join(VIEWS), help="which camera modes to shoot")
     ap.add_argument("--settle", type=float, default=2.5, help="seconds each shot is left to render")
     a = ap.parse_args(argv)
     from playwright.sync_api import sync_playwright
@@ -99,7 +100,7 @@ def main(argv=None):
             # viser's "software WebGL" notice would cover a corner of every shot
             page.add_style_tag(content="div[class*=mantine-Notification] { display: none !important; }")
             for t in (float(x) for x in a.times.split(",")):
-                for view in VIEWS:
+                for view in a.views.split(","):
                     seq += 1
                     row = feed(scene, slot, rows, t, seq)
                     scene.set_view(view)
