@@ -56,9 +56,10 @@ CHASE_SPAN_FRACTION = 0.6  # the glider's farthest point out, as a share of the 
 CHASE_LENGTH_FRACTION = 0.92  # at most, of the half-height (the length stands up at high alpha)
 CHASE_ELEVATION_DEG = 12.0
 CHASE_AZIMUTH_DEG = 25.0  # from the left-rear quarter: alpha shows as the nose's rise above the path
-COCKPIT_FOV_DEG = 120.0  # vertical: at alpha 45 deg the horizon is ~53 deg below the nose
+COCKPIT_FOV_DEG = 60.0  # vertical, at least; wider at high alpha (cockpit_fov_rad) to keep the horizon
 CLOSE_FOV_DEG = 50.0
 TRACK_CHANNEL = "Ts_R"
+TRACK_PERIOD_S = 2.0  # the ribbon is re-sent this often (thousands of segments: the costliest message)
 FT_KM = 1.0 / UNIT_FT
 # a colour scale for the ribbon (dark blue - teal - yellow - orange - red-white), low to high
 _RAMP = np.array([[40, 40, 160], [30, 150, 170], [230, 220, 60], [245, 130, 30], [230, 40, 30], [255, 235, 235]], float)
@@ -166,6 +167,15 @@ def chase_camera(pose: dict, points_km: np.ndarray, fov_rad: float, aspect: floa
     return {"position": pose["pos"] + dist * back, "look_at": pose["pos"], "up": up, "distance_km": dist}
 
 
+def cockpit_fov_rad(row) -> float:
+    """The cockpit view's vertical field: the horizon is alpha + the dip below the nose (at
+    alpha = 40 deg and 250,000 ft, ~49 deg), so the field grows to keep it 8 deg inside the edge
+    (up to 150 deg: the glider flies at alpha 58 deg in the nominal entry's pull-up)."""
+    h_km = max(0.0, row[C.CH_H_FT]) * FT_KM
+    below = math.radians(max(0.0, row[C.CH_ALPHA_DEG])) + math.acos(R_KM / (R_KM + h_km))
+    return min(math.radians(150.0), max(math.radians(COCKPIT_FOV_DEG), 2.0 * below + math.radians(16.0)))
+
+
 def cockpit_camera(pose: dict, nose_ft: tuple) -> dict:
     rot = pose["rot"]
     eye = pose["pos"] + rot @ (np.asarray(nose_ft, float) * FT_KM)
@@ -220,11 +230,13 @@ class Scene3D:
         self._cost = deque(maxlen=512)
         self._track_rows = []  # telemetry rows along the flight (every ~1 km, thinned past 4000)
         self._track_last = None  # the newest one's position (true altitude)
+        self._track_sent = 0.0  # wall clock of the last ribbon sent
         self._last_t = None
         self._last_seq = None
         self._target = None
         self._footprint = None
-        self._dirty = {"view", "track", "target", "footprint"}
+        self._dirty = {"view", "track", "target", "footprint"}  # what the next pass must (re)send
+        self._dirty_lock = threading.Lock()  # set from the server's and viser's threads
         self._cam_state = {}  # client id -> (view it was set up for, vehicle position last frame)
         self._cap_centre = None
         self._cap_h = None
@@ -299,20 +311,24 @@ class Scene3D:
         else:
             self._on_track(name)
 
+    def _mark(self, *what):
+        with self._dirty_lock:
+            self._dirty.update(what)
+
     def _on_view(self, view: str):
         if view in VIEWS and view != self.view:
             self.view = view
             self.view_changes += 1
-            self._dirty |= {"view", "track", "target", "footprint"}
+            self._mark("view", "track", "target", "footprint")
 
     def _on_track(self, name: str):
         if name in C.BY_NAME and name != self.track_channel:
             self.track_channel = name
-            self._dirty.add("track")
+            self._mark("track")
 
     def set_target(self, lat_deg: float, lon_deg: float):
         self._target = (float(lat_deg), float(lon_deg))
-        self._dirty.add("target")
+        self._mark("target")
 
     def set_footprint(self, msg: dict):
         """The predictor's newest footprint (the ``footprint`` message): its points on the surface."""
@@ -322,7 +338,7 @@ class Scene3D:
         current = (cur["lat_deg"], cur["lon_deg"]) if cur.get("lat_deg") is not None and math.isfinite(
             cur["lat_deg"]) else None
         self._footprint = (pts, current)
-        self._dirty.add("footprint")
+        self._mark("footprint")
 
     def load_track(self, rows):
         """Start the track from these telemetry rows (a replay's past, the screenshots' flight)."""
@@ -330,7 +346,7 @@ class Scene3D:
         self._last_t = float(self._track_rows[-1][C.CH_T_S]) if self._track_rows else None
         self._track_last = None if not self._track_rows else surface_point(*(math.radians(self._track_rows[-1][c]) for c in (
             C.CH_LAT_DEG, C.CH_LON_DEG)), self._track_rows[-1][C.CH_H_FT])
-        self._dirty.add("track")
+        self._mark("track")
 
     def drawn_glider_points(self) -> np.ndarray:
         """The glider's vertices (body and control surfaces) where the scene draws them, in the
@@ -418,7 +434,7 @@ class Scene3D:
     def _on_connect(self, client):
         """A new viewer (viser calls this once its browser has reported its camera: field of view,
         aspect): its camera is set up at the next pass of the view's thread."""
-        self._dirty.add("view")
+        self._mark("view")
 
     def _run(self):
         period = 1.0 / self.rate_hz
@@ -456,7 +472,8 @@ class Scene3D:
         if not np.isfinite(row[[C.CH_LAT_DEG, C.CH_LON_DEG, C.CH_H_FT, C.CH_THETA_DEG, C.CH_PHI_DEG,
                                 C.CH_PSI_DEG, C.CH_GAMMA_DEG, C.CH_SIGMA_DEG]]).all():
             return
-        dirty, self._dirty = self._dirty, set()
+        with self._dirty_lock:
+            dirty, self._dirty = self._dirty, set()
         t = frame["t_s"]
         if self._last_t is not None and t < self._last_t - 1e-9:
             self._track_rows, self._track_last = [], None  # IC / a new session: a new track
@@ -496,8 +513,10 @@ class Scene3D:
             self._track_last = here
             if len(self._track_rows) > 4000:
                 self._track_rows = self._track_rows[::2]
-        if (slow or "track" in dirty) and len(self._track_rows) > 1:
-            self._send_track()
+        if (t_wall := wall_clock()) - self._track_sent > TRACK_PERIOD_S or "track" in dirty:
+            if len(self._track_rows) > 1:
+                self._send_track()
+                self._track_sent = t_wall
         if "target" in dirty:
             self._send_target()
         if "footprint" in dirty:
@@ -667,7 +686,7 @@ class Scene3D:
                 cam.max_orbit_distance = 1e3 if close else 1e5
                 cam.near = 0.002 if close else 5.0
                 cam.far = 3e4 if close else 1e5
-                cam.fov = math.radians(COCKPIT_FOV_DEG if view == "cockpit" else CLOSE_FOV_DEG)
+                cam.fov = math.radians(CLOSE_FOV_DEG)
             if view == "chase" or (view == "orbit" and fresh):
                 c = chase_camera(pose, self._outline_km, cam.fov, cam.aspect)
                 cam.up_direction = tuple(c["up"])
@@ -679,6 +698,7 @@ class Scene3D:
                 cam.look_at = tuple(pose["pos"])
                 cam.up_direction = tuple(pose["up"])
             elif view == "cockpit":
+                cam.fov = cockpit_fov_rad(self.last_row)
                 c = cockpit_camera(pose, (self.model.nose_x_ft + 3.0, 0.0, -1.0))  # just ahead of the nose
                 cam.up_direction = tuple(c["up"])
                 cam.position = tuple(c["position"])

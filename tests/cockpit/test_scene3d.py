@@ -262,3 +262,25 @@ def test_busy_viser_port_server_still_runs(tmp_path):
             srv.stop()
     finally:
         busy.close()
+
+
+@pytest.mark.parametrize("alpha", [15.0, 40.0, 58.0])
+def test_cockpit_view_looks_along_the_body_and_keeps_the_horizon(alpha):
+    from cockpit.scene3d import cockpit_camera, cockpit_fov_rad
+
+    row = flight_row(alpha, 0.0, 20.0, -1.0, 30.0, h_ft=250000.0)
+    pose = pose_of(row)
+    cam = cockpit_camera(pose, (63.0, 0.0, -1.0))
+    look = cam["look_at"] - cam["position"]
+    assert np.allclose(look / np.linalg.norm(look), pose["rot"][:, 0], atol=1e-12)  # along body x
+    # the horizon straight ahead (the tangent point along the heading) is inside the view
+    up = cam["position"] / np.linalg.norm(cam["position"])  # the eye's own vertical
+    fwd = pose["vel"] - (pose["vel"] @ up) * up
+    fwd /= np.linalg.norm(fwd)
+    r = np.linalg.norm(cam["position"])
+    dip = math.acos(R_KM / r)
+    point = cam["position"] + math.sqrt(r * r - R_KM * R_KM) * (math.cos(dip) * fwd - math.sin(dip) * up)
+    assert math.isclose(np.linalg.norm(point), R_KM, rel_tol=1e-9)  # on the Earth's surface
+    fov = cockpit_fov_rad(row)
+    ndc = project_to_view(point[None, :], cam["position"], cam["look_at"], cam["up"], fov, 1.6)[0]
+    assert np.abs(ndc).max() < 1.0, (alpha, math.degrees(fov), ndc)
