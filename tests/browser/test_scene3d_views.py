@@ -48,7 +48,12 @@ def test_view_modes_from_the_page_and_from_the_viser_panel(gl_browser, server, i
                                timeout=20000)
         select = page.locator("[data-view-mode]")
         panel = page.frame_locator('[data-view="viser"]').get_by_label("view", exact=True)
-        panel.wait_for(timeout=60000)  # the viser page inside the 3D panel has built its GUI
+        try:  # the viser page inside the 3D panel has built its GUI (software WebGL: slow to start)
+            panel.wait_for(timeout=150000)
+        except Exception:
+            SCREENSHOTS.mkdir(parents=True, exist_ok=True)
+            page.screenshot(path=str(SCREENSHOTS / "scene3d_panel_timeout.png"))
+            raise
         # from the page: the server's view, and the viser panel's dropdown, follow the choice
         for view in ("cockpit", "orbit", "globe", "chase"):
             select.select_option(view)
