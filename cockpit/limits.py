@@ -1,9 +1,11 @@
 """Bounds on what one client can make the server do, by construction rather than by hope.
 
 * ``RateLimit``: a token bucket per connection (``rate_per_s`` sustained, ``burst`` at once).
-  A message past it is dropped before it is parsed; the client is told with one ``error`` (the
-  id of the first dropped message and how many were dropped) at most once a second, so a flood
-  costs the server a counter, not a reply per message.
+  A message past it is dropped before it is parsed; the client is told with one ``error`` (how
+  many were dropped) at most once a second, so a flood costs the server a counter, not a reply
+  per message. A connection that keeps sending ``FLOOD_FACTOR`` times its limit for a whole
+  report period is a flood, not a busy page: it is closed (1008), so the reading of its frames
+  stops costing the server's loop anything.
 * ``InputCoalescer``: the pilot's inputs (sliders and the auto/manual switch) are kept as the
   newest value per input; one task hands what is pending to the core at most once per frame
   period (of wall time: DLT / time scale), in one command. A message replaced before it reached
@@ -21,6 +23,7 @@ import time
 DEFAULT_RATE_PER_S = 200.0  # a page sends at most ~45 messages a second (two sliders at 20 Hz, pings)
 DEFAULT_BURST = 400
 REPORT_EVERY_S = 1.0
+FLOOD_FACTOR = 5.0  # dropped messages a second, in multiples of the limit, that close a connection
 MIN_FLUSH_S = 0.05  # the shortest frame period in wall time (DLT 1 s at 20x)
 
 
@@ -34,6 +37,7 @@ class RateLimit:
         self.dropped = 0  # since the last report
         self.dropped_total = 0
         self._reported_at = -1e9
+        self.flood = False  # set by report_due: FLOOD_FACTOR x the limit dropped over a whole period
 
     def allow(self) -> bool:
         if self.rate <= 0:
@@ -50,12 +54,16 @@ class RateLimit:
 
     def report_due(self) -> int:
         """After a refused message: the count to report now (and reset), or 0 while the last
-        report is younger than REPORT_EVERY_S."""
+        report is younger than REPORT_EVERY_S. Sets ``flood`` when the messages dropped since
+        the last report came at FLOOD_FACTOR times the limit or more (over at most the last
+        two periods: a pause in between is no flood)."""
         now = self.clock()
-        if now - self._reported_at < REPORT_EVERY_S:
+        window = now - self._reported_at
+        if window < REPORT_EVERY_S:
             return 0
         self._reported_at = now
         n, self.dropped = self.dropped, 0
+        self.flood = window <= 2 * REPORT_EVERY_S and n >= FLOOD_FACTOR * self.rate * window
         return n
 
 
@@ -113,4 +121,4 @@ class InputCoalescer:
             await asyncio.sleep(max(MIN_FLUSH_S, self.period_s()))
 
 
-__all__ = ["DEFAULT_BURST", "DEFAULT_RATE_PER_S", "InputCoalescer", "RateLimit"]
+__all__ = ["DEFAULT_BURST", "DEFAULT_RATE_PER_S", "FLOOD_FACTOR", "InputCoalescer", "RateLimit"]

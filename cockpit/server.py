@@ -183,6 +183,7 @@ class Client:
         self.sent = 0
         self.replaced = 0  # telemetry frames overwritten before this client took them
         self.closed = False
+        self.closing: str | None = None  # close (1008, this reason) once the queued replies are sent
 
     def put_telemetry(self, text: str):
         if self.telemetry is not None:
@@ -213,6 +214,10 @@ class Client:
                 while self.control and not self.closed:
                     await ws.send_text(self.control.popleft())
                     self.sent += 1
+                if self.closing is not None:
+                    with contextlib.suppress(Exception):
+                        await ws.close(code=1008, reason=self.closing)
+                    return
                 if self.footprint is not None and not self.closed:
                     text, self.footprint = self.footprint, None
                     await ws.send_text(text)
@@ -472,13 +477,18 @@ class Hub:
 
     def check_rate(self, c: Client) -> bool:
         """A message of c within its rate limit? Past it, the message is dropped and c is told
-        at most once a second how many were."""
+        at most once a second how many were; a flood (cockpit.limits.FLOOD_FACTOR) closes c."""
         if c.limit.allow():
             return True
         n = c.limit.report_due()
         if n:
+            flood = c.limit.flood
             c.put(_error(f"rate limit: more than {c.limit.rate:g} messages a second from this connection; "
-                         f"{n} dropped (unparsed, unanswered) since the last report", None))
+                         f"{n} dropped (unparsed, unanswered) since the last report"
+                         + ("; a flood: closing the connection" if flood else ""), None))
+            if flood:
+                c.closing = "rate limit: flood"
+                c.wake.set()
         return False
 
 
@@ -663,16 +673,23 @@ def create_app(config: ServerConfig | None = None) -> FastAPI:
             c.put(await hub.hello(c, note, host))
             if hub.footprint_text is not None:
                 c.put_footprint(hub.footprint_text)
-            while not c.closed:
+            while not c.closed and c.closing is None:
                 msg = await ws.receive()
                 if msg["type"] == "websocket.disconnect":
                     break
                 if not hub.check_rate(c):
+                    # a turn for everyone else: while a flooder's frames are buffered, neither
+                    # this loop nor the websocket reader would otherwise ever wait, and no other
+                    # connection (nor an HTTP request) would be served until it stopped
+                    await asyncio.sleep(0)
                     continue
                 data = msg.get("text")
                 if data is None:
                     data = msg.get("bytes") or b""
                 await hub.handle(c, data)
+            if c.closing is not None:  # the sender sends the error reply, then closes (1008)
+                with contextlib.suppress(Exception):
+                    await asyncio.wait_for(sender, 2.0)
         except (WebSocketDisconnect, RuntimeError, ConnectionError):
             pass
         except Exception:
@@ -734,7 +751,10 @@ def make_uvicorn_config(app, config: ServerConfig, log_level="warning"):
 
     return uvicorn.Config(app, host=config.host, port=config.port, log_level=log_level, lifespan="on",
                           ws_max_size=P.HARD_MAX_FRAME_BYTES, ws_per_message_deflate=False,
-                          ws_ping_interval=20.0, ws_ping_timeout=20.0)
+                          ws_ping_interval=20.0, ws_ping_timeout=20.0,
+                          # an idle keep-alive connection is closed after 30 s, not 5: a poller whose
+                          # next request meets a busy loop must not find its connection closed under it
+                          timeout_keep_alive=30)
 
 
 def serve(config: ServerConfig, open_browser: bool = False, log_level: str = "warning"):

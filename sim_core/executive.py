@@ -433,11 +433,14 @@ class Executive:
             self._journal({"type": "refused", "request": req, "reasons": exc.messages})
             raise
         self._pending_mode = new_mode
-        if self.mode != Mode.OP or self.at_boundary():
+        key = _coalesce_key(req)
+        # in OP a value-setting input always waits in the queue, even at a boundary (the next
+        # advance applies it there, at the same frame and tick): so a newer value of the same
+        # input replaces it and the journal gets one entry per input per frame
+        if self.mode != Mode.OP or (key is None and self.at_boundary()):
             self._flush_queue()
             return self._apply(req)
-        key = _coalesce_key(req)
-        if key is not None:  # a newer value of an input replaces the queued one: one per input per frame
+        if key is not None:
             self._queue = [q for q in self._queue if _coalesce_key(q) != key]
         self._queue.append(req)
         return None

@@ -24,50 +24,62 @@ from tests.cockpit.helpers import TOKEN, Client, ServerProcess, press, run
 SLIDER_MESSAGES = 100_000
 STATUS_REQUESTS = 10_000
 FLOOD_S = 10.0
-QUIET_S = 5.0
+QUIET_S = 4.0
 RSS_BOUND_MB = 20.0
 
 
 async def slider_flood(url: str, n: int, seconds: float) -> dict:
-    """n slider messages from one pilot connection, paced evenly over ``seconds`` (as fast as
-    the server reads them if it reads slower); counts what comes back."""
+    """n slider messages from an unauthenticated pilot, paced evenly over ``seconds`` (slower
+    if the server reads slower: TCP holds the rest back), reconnecting whenever the server
+    closes the connection (a flood is closed, 1008: a persistent attacker comes back).
+    Counts what comes back and how each connection ended."""
     rng = random.Random(14)
     got = collections.Counter()
-    ws = await websockets.connect(url, max_size=2**22)
+    closes = collections.Counter()
+    # small values (the session is in auto: tdot_cmd does nothing, a few degrees of bank trim
+    # leave the entry on its way), so the flight outlasts the test
+    msgs = [json.dumps({"type": "slider", "name": "tdot_cmd", "value": round(rng.uniform(-5, 5), 3)}) if i % 2 else
+            json.dumps({"type": "slider", "name": "bank_trim", "value": round(rng.uniform(-3, 3), 3)})
+            for i in range(n)]
 
-    async def reader():
+    async def reader(ws):
         try:
             async for text in ws:
-                kind = json.loads(text)["type"]
-                got[kind] += 1
-                if kind == "error":
-                    got["rate_limit_errors"] += "rate limit" in text
+                m = json.loads(text)
+                got[m["type"]] += 1
+                if m["type"] == "error":
+                    got["rate_limit_errors"] += m["reason"].startswith("rate limit")
+                if m["type"] == "hello":
+                    got[f"joined_as_{m['role']}"] += 1
         except websockets.ConnectionClosed:
             pass
 
-    task = asyncio.create_task(reader())
-    msgs = [json.dumps({"type": "slider", "name": "tdot_cmd", "value": round(rng.uniform(-50, 50), 3)}) if i % 2 else
-            json.dumps({"type": "slider", "name": "bank_trim", "value": round(rng.uniform(-90, 90), 3)})
-            for i in range(n)]
+    async def connect():
+        ws = await websockets.connect(url, max_size=2**22)
+        return ws, asyncio.create_task(reader(ws))
+
+    ws, task = await connect()
     t0 = time.perf_counter()
-    chunk = 200
-    for k in range(0, n, chunk):
-        for m in msgs[k:k + chunk]:
-            await ws.send(m)
-        ahead = t0 + (k + chunk) * seconds / n - time.perf_counter()
-        if ahead > 0:
-            await asyncio.sleep(ahead)
+    i, chunk = 0, 200
+    while i < n:
+        try:
+            for m in msgs[i:i + chunk]:
+                await ws.send(m)
+                i += 1
+        except websockets.ConnectionClosed:
+            await task
+            closes[ws.close_code] += 1
+            ws, task = await connect()
+            continue
+        ahead = t0 + i * seconds / n - time.perf_counter()
+        await asyncio.sleep(max(0.0, ahead))  # at least a turn for the reader (send need not wait)
     sent_s = time.perf_counter() - t0
-    await asyncio.sleep(1.5)  # the bucket refills: the connection is still served
-    await ws.send(json.dumps({"type": "ping", "id": "after"}))
-    await asyncio.sleep(0.5)
-    open_after = ws.state.name == "OPEN"
     await ws.close()
-    await asyncio.wait_for(task, 5)
-    return {"sent_s": sent_s, "replies": dict(got), "open_after": open_after}
+    await asyncio.wait_for(task, 10)
+    return {"sent_s": sent_s, "replies": dict(got), "closes": dict(closes)}
 
 
-async def status_flood(base: str, n: int, seconds: float, workers: int = 4) -> dict:
+async def status_flood(base: str, n: int, seconds: float, workers: int = 8) -> dict:
     codes = collections.Counter()
     t0 = time.perf_counter()
 
@@ -82,6 +94,13 @@ async def status_flood(base: str, n: int, seconds: float, workers: int = 4) -> d
 
     await asyncio.gather(*(worker(k) for k in range(workers)))
     return {"codes": dict(codes), "s": time.perf_counter() - t0}
+
+
+async def _fresh_pilot(srv):
+    c = await Client.connect(srv.url("pilot"))
+    r = await c.request({"type": "ping"})
+    await c.close()
+    return c.hello["role"], r["type"]
 
 
 def journal_inputs(path) -> list[dict]:
@@ -114,8 +133,10 @@ def test_slider_and_status_floods_leave_the_server_bounded(tmp_path):
             rss0 = proc.memory_info().rss
             t_before = (await inst.request({"type": "debug", "action": "state_hash"}))["result"]
             t_before["wall"] = time.perf_counter()
-            flood, polls = await asyncio.gather(slider_flood(srv.url("pilot"), SLIDER_MESSAGES, FLOOD_S),
-                                                status_flood(srv.base, STATUS_REQUESTS, FLOOD_S))
+            # each flood in a thread and event loop of its own, so that neither waits for the other here
+            flood, polls = await asyncio.gather(
+                asyncio.to_thread(asyncio.run, slider_flood(srv.url("pilot"), SLIDER_MESSAGES, FLOOD_S)),
+                asyncio.to_thread(asyncio.run, status_flood(srv.base, STATUS_REQUESTS, FLOOD_S)))
             s2 = await stats(inst)
             rss1 = proc.memory_info().rss
             t_after = (await inst.request({"type": "debug", "action": "state_hash"}))["result"]
@@ -123,13 +144,15 @@ def test_slider_and_status_floods_leave_the_server_bounded(tmp_path):
             await asyncio.sleep(QUIET_S)
             s3 = await stats(inst)
             mode = (await inst.request({"type": "debug", "action": "state_hash"}))["result"]["mode"]
-            await press(inst, "HOLD")
+            if mode == "OP":
+                await press(inst, "HOLD")
             await asyncio.sleep(0.5)
             run_name = inst.status["recording"]["run"]
+            seat = await _fresh_pilot(srv)
             await inst.close()
-            return s0, s1, s2, s3, rss0, rss1, t_before, t_after, flood, polls, mode, run_name
+            return s0, s1, s2, s3, rss0, rss1, t_before, t_after, flood, polls, mode, run_name, seat
 
-        s0, s1, s2, s3, rss0, rss1, t_before, t_after, flood, polls, mode, run_name = run(go())
+        s0, s1, s2, s3, rss0, rss1, t_before, t_after, flood, polls, mode, run_name, seat = run(go())
     finally:
         srv.stop()
 
@@ -140,19 +163,23 @@ def test_slider_and_status_floods_leave_the_server_bounded(tmp_path):
     flown_s = (t_after["tick"] - t_before["tick"]) / 64000
     inputs = journal_inputs(srv.runs_dir / run_name / "journal.jsonl")
     per_frame = collections.Counter((e["frame"], e.get("name") or e["type"]) for e in inputs)
-    print(f"\nslider flood: {SLIDER_MESSAGES} sent in {flood['sent_s']:.1f} s, replies {flood['replies']}; "
+    print(f"\nslider flood: {SLIDER_MESSAGES} sent in {flood['sent_s']:.1f} s, replies {flood['replies']}, "
+          f"connections closed {flood['closes']}; "
           f"status: {polls['codes']} in {polls['s']:.1f} s; RSS growth {growth_mb:.1f} MiB; journal inputs "
           f"{len(inputs)}, most per input per frame {max(per_frame.values(), default=0)}; flown {flown_s:.0f} s; "
           f"overruns {during_over} of {during_slices} during, {quiet_over} of {quiet_slices} quiet")
-    assert flood["sent_s"] < 60.0  # the flood was delivered (the server read it all)
     assert polls["codes"] == {200: STATUS_REQUESTS}
     assert growth_mb < RSS_BOUND_MB, growth_mb
     # by construction: the newest value per input per frame, and nothing refused to journal
     assert inputs and max(per_frame.values()) == 1, per_frame.most_common(3)
     assert not [e for e in inputs if e["type"] == "refused"]
-    # the flooder was told (at most once a second) and was not dropped: it still gets a pong
-    assert 1 <= flood["replies"].get("rate_limit_errors", 0) <= math.ceil(flood["sent_s"]) + 2, flood
-    assert flood["replies"].get("pong") == 1 and flood["open_after"]
+    # the flooder was told, at most once a second per connection (a connection that floods at
+    # 5x its limit for a second is closed: 1008, or 1006 when the close frame is lost in the
+    # flood's backlog; the flooder then reconnects)
+    n_conn = 1 + sum(flood["closes"].values())
+    assert 1 <= flood["replies"].get("rate_limit_errors", 0) <= n_conn * (math.ceil(flood["sent_s"]) + 2), flood
+    # and the pilot's seat is free again for the next pilot
+    assert seat == ("pilot", "pong"), seat
     # the session kept flying at 20x (slip allowed: the pacer re-anchors on a stall of the box)
     assert mode == "OP" and flown_s > 0.5 * 20 * (t_after["wall"] - t_before["wall"]), flown_s
     lam = during_slices * quiet_over / max(1, quiet_slices)

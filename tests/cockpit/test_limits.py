@@ -45,6 +45,26 @@ def test_rate_limit_bucket_and_reports():
     assert RateLimit(rate_per_s=0).allow()  # 0: no limit
 
 
+def test_rate_limit_calls_a_sustained_flood_a_flood():
+    clock = FakeClock()
+    busy = RateLimit(rate_per_s=100, burst=100, clock=clock)
+    for _ in range(20):  # 3x the limit for 2 s: over the limit, not a flood
+        for _ in range(30):
+            busy.allow()
+        clock.t += 0.1
+        busy.report_due()
+        assert not busy.flood
+    flood = RateLimit(rate_per_s=100, burst=100, clock=clock)
+    verdicts = []
+    for _ in range(25):  # 20x the limit for 2.5 s
+        for _ in range(200):
+            if not flood.allow():
+                flood.report_due()
+        clock.t += 0.1
+        verdicts.append(flood.flood)
+    assert not verdicts[0] and verdicts[-1]  # not at the first drop; after a whole second of it
+
+
 def test_coalescer_keeps_the_newest_value_per_input_and_answers_everyone():
     applied, replies = [], []
 
