@@ -71,7 +71,8 @@ def free_port() -> int:
 class Server:
     """`python run_sim.py serve` as a subprocess; restartable on the same ports."""
 
-    def __init__(self, tmp: pathlib.Path, viser: bool = True):
+    def __init__(self, tmp: pathlib.Path, viser: bool = True, host: str | None = None):
+        self.host = host  # None: serve's default (127.0.0.1)
         self.port = free_port()
         self.viser_port = free_port() if viser else -1
         self.runs = tmp / "runs"
@@ -86,7 +87,8 @@ class Server:
         log = open(self.log_path, "ab")
         self.proc = subprocess.Popen(
             [sys.executable, "run_sim.py", "serve", "--port", str(self.port), "--viser-port", str(self.viser_port),
-             "--no-browser", "--token", TOKEN, "--runs-dir", str(self.runs)],
+             "--no-browser", "--token", TOKEN, "--runs-dir", str(self.runs),
+             *(["--host", self.host] if self.host else [])],
             cwd=ROOT, stdout=log, stderr=subprocess.STDOUT)
         deadline = time.monotonic() + timeout
         while time.monotonic() < deadline:
