@@ -43,7 +43,7 @@ class ServerProcess:
                                      stderr=subprocess.STDOUT, env=env)
         self.base = f"http://127.0.0.1:{self.port}"
         self.ws_base = f"ws://127.0.0.1:{self.port}/ws"
-        deadline = time.monotonic() + 60
+        deadline = time.monotonic() + 180  # a first start compiles; a shared box is slow
         while time.monotonic() < deadline:
             if self.proc.poll() is not None:
                 raise RuntimeError(f"server exited with {self.proc.returncode}")
