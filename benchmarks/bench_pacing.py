@@ -94,19 +94,23 @@ class Server:
 
 
 class Reader:
-    """A websocket client that keeps (receive time, t_s, mode, wall_s) of every telemetry frame."""
+    """A websocket client that keeps (receive time, t_s, mode, wall_s) of every telemetry frame,
+    or with ``keep_frames=False`` only counts them and notes the last mode (for long runs)."""
 
-    def __init__(self, ws):
+    def __init__(self, ws, keep_frames=True):
         self.ws = ws
         self.frames = []
         self.others = []
+        self.keep_frames = keep_frames
+        self.count = 0
+        self.last_mode = None
         self.task = asyncio.create_task(self._run())
 
     @classmethod
-    async def open(cls, url):
+    async def open(cls, url, keep_frames=True):
         import websockets
 
-        return cls(await websockets.connect(url, max_size=2**22))
+        return cls(await websockets.connect(url, max_size=2**22), keep_frames)
 
     async def _run(self):
         import websockets
@@ -115,8 +119,13 @@ class Reader:
             async for text in self.ws:
                 now = time.perf_counter()
                 if text.startswith('{"type":"telemetry"'):
-                    m = json.loads(text)
-                    self.frames.append((now, m["t_s"], m["mode"], m["wall_s"]))
+                    self.count += 1
+                    if self.keep_frames:
+                        m = json.loads(text)
+                        self.frames.append((now, m["t_s"], m["mode"], m["wall_s"]))
+                    else:  # no parse: twenty observers for an hour would load the benchmark itself
+                        i = text.find('"mode":"')
+                        self.last_mode = text[i + 8:text.index('"', i + 8)] if i >= 0 else None
                 else:
                     self.others.append(json.loads(text))
         except websockets.ConnectionClosed:

@@ -48,39 +48,6 @@ print(json.dumps({{"slices": int(late.size), "overruns": int((late > PERIOD_S).s
 """
 
 
-class Counting:
-    """A websocket client that only counts telemetry frames (an hour of 80 Hz frames from 20
-    observers would not fit a list of every frame)."""
-
-    def __init__(self, ws):
-        self.ws = ws
-        self.frames = 0
-        self.last_mode = None
-        self.task = asyncio.create_task(self._run())
-
-    @classmethod
-    async def open(cls, url):
-        import websockets
-
-        return cls(await websockets.connect(url, max_size=2**22))
-
-    async def _run(self):
-        import websockets
-
-        try:
-            async for text in self.ws:
-                if text.startswith('{"type":"telemetry"'):
-                    self.frames += 1
-                    i = text.find('"mode":"')
-                    if i >= 0:
-                        self.last_mode = text[i + 8:text.index('"', i + 8)]
-        except websockets.ConnectionClosed:
-            pass
-
-    async def close(self):
-        await self.ws.close()
-
-
 async def soak(minutes, n_observers, n_cycles, ic_op_s, tmp):
     import psutil
 
@@ -89,15 +56,15 @@ async def soak(minutes, n_observers, n_cycles, ic_op_s, tmp):
     host = None
     try:
         proc = psutil.Process(srv.proc.pid)
-        inst = await Reader.open(srv.url("instructor", TOKEN))
-        observers = [await Counting.open(srv.url("observer")) for _ in range(n_observers)]
-        pilot = await Counting.open(srv.url("pilot"))
+        inst = await Reader.open(srv.url("instructor", TOKEN), keep_frames=False)
+        observers = [await Reader.open(srv.url("observer"), keep_frames=False) for _ in range(n_observers)]
+        pilot = await Reader.open(srv.url("pilot"), keep_frames=False)
         assert (await inst.request({"type": "time_scale", "value": 20}))["type"] == "ack"
         assert (await inst.request({"type": "button", "name": "OP"}))["type"] == "ack"
         await asyncio.sleep(min(60.0, seconds / 10))  # warm-up: imports, caches, the first footprints
         rss = [(time.perf_counter(), proc.memory_info().rss)]
         s0 = (await inst.request({"type": "debug", "action": "stats"}))["result"]
-        frames0 = [o.frames for o in observers]
+        frames0 = [o.count for o in observers]
         host = subprocess.Popen([sys.executable, "-c", HOST_LOOP.format(bench=str(Path(__file__).parent),
                                                                        seconds=seconds)],
                                 stdout=subprocess.PIPE, text=True)
@@ -138,14 +105,14 @@ async def soak(minutes, n_observers, n_cycles, ic_op_s, tmp):
                 await inst.request({"type": "button", "name": "OP"})
                 ic_op += 1
                 next_ic = now + ic_op_s
-            inst.others.clear()  # replies, print-out and frames: not kept for an hour
-            inst.frames.clear()
+            inst.others.clear()  # replies and print-out: not kept for an hour
+            pilot.others.clear()
         wall = time.perf_counter() - t0
         s1 = (await inst.request({"type": "debug", "action": "stats"}))["result"]
         for t in tasks:
             t.cancel()
         await inst.request({"type": "button", "name": "HOLD"})
-        rates = [(o.frames - f0) / wall for o, f0 in zip(observers, frames0)]
+        rates = [(o.count - f0) / wall for o, f0 in zip(observers, frames0)]
         for c in (*observers, pilot, inst):
             await c.close()
         out, _ = host.communicate(timeout=seconds + 120)

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import asyncio
 import json
+import math
 import signal
 import socket
 import subprocess
@@ -177,6 +178,32 @@ async def wait_mode(c: Client, mode: str, timeout=5.0):
             return m
         if time.perf_counter() - t0 > timeout:
             raise TimeoutError(f"mode stayed {m['mode']}, not {mode}")
+
+
+async def pacer_stats(c: Client) -> dict:
+    """The pacing statistics (debug stats; the server runs with --test-hooks)."""
+    return (await c.request({"type": "debug", "action": "stats"}))["result"]
+
+
+async def instructor_flying_at_20x(server) -> Client:
+    """An instructor (telemetry not kept) who pressed IC, set 20x and pressed OP, one second ago."""
+    inst = await Client.connect(server.url("instructor", TOKEN))
+    inst.keep_telemetry = False
+    await press(inst, "IC")
+    assert (await inst.request({"type": "time_scale", "value": 20}))["type"] == "ack"
+    await press(inst, "OP")
+    await asyncio.sleep(1.0)
+    return inst
+
+
+def overruns_within_quiet_bound(during_over: int, during_slices: int, quiet_over: int, quiet_slices: int) -> bool:
+    """Overruns in a loaded window no more than a quiet window of the same run predicts: this VM
+    misses a bare 12.5 ms sleep by more than a period 2-4 % of the time on its own
+    (benchmarks/bench_host_timer.py), in bursts, so the expected count lam from the quiet rate is
+    allowed 2 + 2 lam + 3 sqrt(lam) (bursts spread the count wider than Poisson). A path that
+    blocked the core (say 20 ms per event) would overrun most slices."""
+    lam = during_slices * quiet_over / max(1, quiet_slices)
+    return during_over <= 2 + 2 * lam + 3 * math.sqrt(lam)
 
 
 async def state_hash(c: Client) -> str:

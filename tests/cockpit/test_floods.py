@@ -19,7 +19,8 @@ import httpx
 import psutil
 import websockets
 
-from tests.cockpit.helpers import TOKEN, Client, ServerProcess, press, run
+from tests.cockpit.helpers import (Client, ServerProcess, instructor_flying_at_20x, overruns_within_quiet_bound,
+                                   pacer_stats, press, run)
 
 SLIDER_MESSAGES = 100_000
 STATUS_REQUESTS = 10_000
@@ -117,16 +118,10 @@ def test_slider_and_status_floods_leave_the_server_bounded(tmp_path):
     try:
         proc = psutil.Process(srv.proc.pid)
 
-        async def stats(inst):
-            return (await inst.request({"type": "debug", "action": "stats"}))["result"]
+        stats = pacer_stats
 
         async def go():
-            inst = await Client.connect(srv.url("instructor", TOKEN))
-            inst.keep_telemetry = False
-            await press(inst, "IC")
-            assert (await inst.request({"type": "time_scale", "value": 20}))["type"] == "ack"
-            await press(inst, "OP")
-            await asyncio.sleep(1.0)
+            inst = await instructor_flying_at_20x(srv)
             s0 = await stats(inst)
             await asyncio.sleep(QUIET_S)
             s1 = await stats(inst)
@@ -182,6 +177,6 @@ def test_slider_and_status_floods_leave_the_server_bounded(tmp_path):
     assert seat == ("pilot", "pong"), seat
     # the session kept flying at 20x (slip allowed: the pacer re-anchors on a stall of the box)
     assert mode == "OP" and flown_s > 0.5 * 20 * (t_after["wall"] - t_before["wall"]), flown_s
-    lam = during_slices * quiet_over / max(1, quiet_slices)
     assert during_slices > 100
-    assert during_over <= 2 + 2 * lam + 3 * math.sqrt(lam), (during_over, during_slices, quiet_over, quiet_slices)
+    assert overruns_within_quiet_bound(during_over, during_slices, quiet_over, quiet_slices), \
+        (during_over, during_slices, quiet_over, quiet_slices)

@@ -8,7 +8,6 @@ stops reading does not slow the others."""
 
 import asyncio
 import json
-import math
 import random
 import time
 
@@ -16,7 +15,8 @@ import psutil
 import pytest
 import websockets
 
-from tests.cockpit.helpers import TOKEN, Client, ServerProcess, press, run, state_hash, wait_mode
+from tests.cockpit.helpers import (TOKEN, Client, ServerProcess, instructor_flying_at_20x,
+                                   overruns_within_quiet_bound, pacer_stats, press, run, state_hash, wait_mode)
 
 RSS_BOUND_MB = 25.0  # growth allowed over 450 connect/disconnect cycles (after 50 to warm up)
 
@@ -168,16 +168,10 @@ def test_500_connect_cycles_no_overrun_no_growth(server):
             await c.latest()
         await c.close()
 
-    async def stats(inst):
-        return (await inst.request({"type": "debug", "action": "stats"}))["result"]
+    stats = pacer_stats
 
     async def go():
-        inst = await Client.connect(server.url("instructor", TOKEN))
-        inst.keep_telemetry = False
-        await press(inst, "IC")
-        assert (await inst.request({"type": "time_scale", "value": 20}))["type"] == "ack"
-        await press(inst, "OP")
-        await asyncio.sleep(1.0)
+        inst = await instructor_flying_at_20x(server)
         s0 = await stats(inst)
         await asyncio.sleep(4.0)  # the quiet baseline before, same box, same run
         s1 = await stats(inst)
@@ -202,14 +196,11 @@ def test_500_connect_cycles_no_overrun_no_growth(server):
     growth_mb = (rss1 - rss0) / 2**20
     print(f"\n450 cycles over {during_slices} slices: {during_over} overruns; quiet (4 s before and after): "
           f"{quiet_over} of {quiet_slices}; RSS growth {growth_mb:.1f} MiB; p99 lateness {s3['p99_ms']:.2f} ms")
-    # This VM misses a bare 12.5 ms sleep by more than a period 2-4 % of the time on its own
-    # (benchmarks/bench_host_timer.py), in bursts. So the overruns during the cycles are charged
-    # to them only beyond the quiet rate of the same run: expected count lam from that rate,
-    # allowed 2 + 2 lam + 3 sqrt(lam) (bursts make the count more spread than Poisson). A
-    # connect path that blocked the core (say 20 ms a cycle) would overrun most slices.
-    lam = during_slices * quiet_over / max(1, quiet_slices)
+    # the overruns during the cycles are charged to them only beyond the quiet rate of the same
+    # run (the host's own misses: helpers.overruns_within_quiet_bound)
     assert during_slices > 50  # the run flew while the clients cycled
-    assert during_over <= 2 + 2 * lam + 3 * math.sqrt(lam), (during_over, during_slices, quiet_over, quiet_slices)
+    assert overruns_within_quiet_bound(during_over, during_slices, quiet_over, quiet_slices), \
+        (during_over, during_slices, quiet_over, quiet_slices)
     assert growth_mb < RSS_BOUND_MB
 
 
