@@ -129,7 +129,7 @@ def resolve_token(token: str | None = None, token_file: str | None = None, envir
             with open(token_file, encoding="utf-8") as f:
                 token = f.readline().strip()
         except (OSError, UnicodeDecodeError) as exc:
-            raise ValueError(f"--token-file {token_file!r}: {exc.__class__.__name__}: {exc.strerror or exc}") from None
+            raise ValueError(f"--token-file {token_file!r}: {exc.__class__.__name__}: {getattr(exc, 'strerror', None) or exc}") from None
         if not token:
             raise ValueError(f"--token-file {token_file!r}: the file's first line is empty")
     elif token is None and environ.get(TOKEN_ENV) is not None:
