@@ -66,7 +66,8 @@ def test_http_api_fuzz_no_5xx_no_state_change(server):
     modes = [schemathesis.GenerationMode.POSITIVE, schemathesis.GenerationMode.NEGATIVE]
     for op in ops:
         takes_token = any(p.name == "token" for p in op.query)
-        for mode in modes:
+        has_parameters = bool(list(op.query) or list(op.path_parameters))
+        for mode in modes if has_parameters else modes[:1]:  # nothing to make invalid: one case
             @given(case=op.as_strategy(generation_mode=mode))
             @settings(max_examples=EXAMPLES, deadline=None, database=None,
                       suppress_health_check=list(HealthCheck))
