@@ -142,12 +142,14 @@ def test_slider_and_status_floods_leave_the_server_bounded(tmp_path):
             if mode == "OP":
                 await press(inst, "HOLD")
             await asyncio.sleep(0.5)
+            await asyncio.sleep(1.2)  # a status published after it
+            end = {k: inst.status[k] for k in ("mode", "end_reason", "fault")}
             run_name = inst.status["recording"]["run"]
             seat = await _fresh_pilot(srv)
             await inst.close()
-            return s0, s1, s2, s3, rss0, rss1, t_before, t_after, flood, polls, mode, run_name, seat
+            return s0, s1, s2, s3, rss0, rss1, t_before, t_after, flood, polls, mode, run_name, seat, end
 
-        s0, s1, s2, s3, rss0, rss1, t_before, t_after, flood, polls, mode, run_name, seat = run(go())
+        s0, s1, s2, s3, rss0, rss1, t_before, t_after, flood, polls, mode, run_name, seat, end = run(go())
     finally:
         srv.stop()
 
@@ -175,8 +177,14 @@ def test_slider_and_status_floods_leave_the_server_bounded(tmp_path):
     assert 1 <= flood["replies"].get("rate_limit_errors", 0) <= n_conn * (math.ceil(flood["sent_s"]) + 2), flood
     # and the pilot's seat is free again for the next pilot
     assert seat == ("pilot", "pong"), seat
-    # the session kept flying at 20x (slip allowed: the pacer re-anchors on a stall of the box)
-    assert mode == "OP" and flown_s > 0.5 * 20 * (t_after["wall"] - t_before["wall"]), flown_s
+    # the session kept flying at 20x (slip allowed: the pacer re-anchors on a stall of the box),
+    # or, where the floods outlast the entry (a box shared with other work: the 10,000 requests
+    # took 375 s there), flew on to the entry's own end, with no fault
+    assert end["fault"] is None, end
+    if mode == "OP":
+        assert flown_s > 0.5 * 20 * (t_after["wall"] - t_before["wall"]), flown_s
+    else:
+        assert mode == "END" and end["end_reason"] == "end_of_entry_velocity" and flown_s > 1000.0, (end, flown_s)
     assert during_slices > 100
     assert overruns_within_quiet_bound(during_over, during_slices, quiet_over, quiet_slices), \
         (during_over, during_slices, quiet_over, quiet_slices)
