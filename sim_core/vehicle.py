@@ -27,13 +27,15 @@ import numpy as np
 
 from sim_core.dos.function_generator import (
     CURVES_PER_TWO_VARIABLE_FUNCTION,
+    FG1_KEYS,
+    FG2_KEYS,
+    FG2_P_KEYS,
     POINTS_PER_CURVE,
     check_curve_breakpoints,
     fg1,
     fg2,
 )
-from sim_core.schemas.base import validate
-from sim_core.schemas.vehicle import FG1_KEYS, FG2_KEYS, FG2_P_KEYS, N_JETS, VehicleFile
+from sim_core.dos.reaction_jets import N_JETS
 from sim_core.units import G0_FPS2
 
 FG1_CN_BETA, FG1_CL_BETA, FG1_CN_DA, FG1_CL_DA = 0, 1, 2, 3
@@ -141,6 +143,11 @@ def load_vehicle(name_or_path) -> Vehicle:
     path = _resolve(name_or_path)
     if not path.is_file():
         raise UnknownVehicleError(f"unknown vehicle file {path}")
+    # the schema (pydantic) only to load a file: the fan's worker imports this module for the
+    # table rows alone, and its start-up time is the predictor's
+    from sim_core.schemas.base import validate
+    from sim_core.schemas.vehicle import VehicleFile
+
     source = str(path)
     try:
         with path.open("rb") as f:

@@ -12,6 +12,11 @@ from sim_core.jit import kernel
 
 POINTS_PER_CURVE = 16
 CURVES_PER_TWO_VARIABLE_FUNCTION = 7
+# the vehicle's curves by the names its file gives them: four one-variable functions of alpha,
+# four two-variable functions of alpha and a second variable (dE for Cm, Mach for the others)
+FG1_KEYS = ("cn_beta_per_rad", "cl_beta_per_rad", "cn_da_per_rad", "cl_da_per_rad")
+FG2_KEYS = ("cm", "cl", "cd", "cy_beta_per_rad")
+FG2_P_KEYS = ("delta_e_deg", "mach", "mach", "mach")
 
 
 @kernel

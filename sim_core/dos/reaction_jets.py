@@ -9,6 +9,8 @@ a dead zone, and the seed's command-to-jet table (seed 001 Figure 17).
 
 from sim_core.jit import kernel
 
+N_JETS = 6  # jets 1..6 of the seed's Figure 17
+
 
 @kernel
 def jet_bit(jet_number):

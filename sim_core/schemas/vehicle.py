@@ -9,13 +9,10 @@ from typing import Annotated
 
 from pydantic import Field, create_model
 
-from sim_core.dos.function_generator import CURVES_PER_TWO_VARIABLE_FUNCTION, POINTS_PER_CURVE
+from sim_core.dos.function_generator import (CURVES_PER_TWO_VARIABLE_FUNCTION, FG1_KEYS, FG2_KEYS, FG2_P_KEYS,
+                                             POINTS_PER_CURVE)
+from sim_core.dos.reaction_jets import N_JETS
 from sim_core.schemas.base import FileModel, required
-
-FG1_KEYS = ("cn_beta_per_rad", "cl_beta_per_rad", "cn_da_per_rad", "cl_da_per_rad")
-FG2_KEYS = ("cm", "cl", "cd", "cy_beta_per_rad")
-FG2_P_KEYS = ("delta_e_deg", "mach", "mach", "mach")  # the second variable of each FG2 function
-N_JETS = 6
 
 
 def _vector(n):

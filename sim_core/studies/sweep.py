@@ -44,10 +44,10 @@ from pathlib import Path
 import numpy as np
 
 from sim_core import variables as C
+from sim_core.geometry import great_circle_point_rad, great_circle_ranges_nm  # noqa: F401 (public here too)
 from sim_core.scenario import ScenarioError, read_toml, resolve_scenario_path, resolve_toml_path, scenario_from_dict
 from sim_core.schemas.base import validate
 from sim_core.schemas.sweep import KINDS, MAX_RUNS, MODELS, SweepFile  # noqa: F401 (MODELS: public here too)
-from sim_core.geometry import great_circle_point_rad, great_circle_ranges_nm  # noqa: F401 (public here too)
 from sim_core.tables import read_csv
 from sim_core.units import FT_PER_NM
 
