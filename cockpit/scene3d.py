@@ -24,8 +24,11 @@ rebuilt as the vehicle moves. The track is a ribbon coloured by a channel picked
 predictor's footprint (``set_footprint``) sit on the surface.
 
 Rotations come from sim_core's attitude kernels (body -> NED direction cosines from the Euler
-angles, the velocity direction in NED) and viser.transforms (matrices to quaternions, hinge
-rotations). The view runs in its own thread at ``rate_hz`` (30 by default), pulling the newest
+angles, the velocity direction in NED, matrices to quaternions; ``aero_angles`` reads the drawn
+attitude back in the tests) and viser.transforms (the hinge rotations, quaternions to matrices).
+The Earth-fixed nodes hang from ``/world``, placed at minus ``anchor``: in the close modes the
+scene's origin is the vehicle, so the cameras' coordinates stay small (viser drops a camera move
+smaller than 1e-5 of its coordinates, 64 m at the Earth's radius). The view runs in its own thread at ``rate_hz`` (30 by default), pulling the newest
 frame from the latest-wins slot: it never blocks the core. If viser cannot start, the server runs
 without it and says so (``error``); viser moves to the next free port when the asked one is busy,
 and ``status()`` says which.
