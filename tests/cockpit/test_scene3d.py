@@ -284,3 +284,18 @@ def test_cockpit_view_looks_along_the_body_and_keeps_the_horizon(alpha):
     fov = cockpit_fov_rad(row)
     ndc = project_to_view(point[None, :], cam["position"], cam["look_at"], cam["up"], fov, 1.6)[0]
     assert np.abs(ndc).max() < 1.0, (alpha, math.degrees(fov), ndc)
+
+
+def test_footprint_and_target_drawn_on_the_surface(scene):
+    sc, slot = scene
+    sc.set_target(12.0, -80.0)
+    sc.set_footprint({"type": "footprint", "points": [{"lat_deg": 10.0 + k, "lon_deg": -85.0 + k} for k in range(5)]
+                      + [{"lat_deg": None, "lon_deg": None}, {"lat_deg": float("nan"), "lon_deg": 1.0}],
+                      "current": {"lat_deg": 12.5, "lon_deg": -81.0}})
+    assert len(sc._footprint[0]) == 5 and sc._footprint[1] == (12.5, -81.0)  # unreachable points left out
+    _settle(sc, slot, flight_row(35, 0, 0, -1, 10), 1)
+    nodes = sc.server.scene._handle_from_node_name
+    for name in ("/world/footprint", "/world/footprint_current", "/world/target"):
+        assert name in nodes, name
+    dot = nodes["/world/footprint_current"]
+    assert math.isclose(np.linalg.norm(np.asarray(dot.position)) - R_KM, 3000.0 * FT_KM, rel_tol=1e-6)
