@@ -7,7 +7,8 @@
     python run_sim.py batch SCENARIO --out DIR
     python run_sim.py replay RUN_DIR/journal.jsonl --out DIR
     python run_sim.py sweep SPEC --out DIR [--workers N | --scheduler tcp://HOST:PORT] [--resume]
-    python run_sim.py report RUN_DIR | SWEEP_DIR [--out DIR]
+    python run_sim.py optimize SPEC --out DIR [--workers N | --scheduler tcp://HOST:PORT] [--trials N] [--resume]
+    python run_sim.py report RUN_DIR | SWEEP_DIR | STUDY_DIR [--out DIR]
     python run_sim.py report --study NAME --out DIR
 """
 
@@ -69,6 +70,20 @@ def _sweep(args):
     return 0
 
 
+def _optimize(args):
+    from sim_core.studies.optimize import load_spec, run_study
+
+    # a bad spec raises before anything is written: main() prints one `error: KEY: reason` line per problem
+    spec = load_spec(args.spec)
+    outcome = run_study(spec, args.out, workers=args.workers, scheduler=args.scheduler, serial=args.serial,
+                        trials=args.trials, resume=args.resume, progress=not args.no_progress)
+    b = outcome.best
+    print(f"{spec.name}: {outcome.ran} trials flown, {outcome.done} done; best trial {b['trial']} objective "
+          f"{float(b['objective']):.4g} ({'feasible' if int(b['feasible']) else 'infeasible'}) -> "
+          f"{outcome.out_dir / 'best_trfcs.toml'}")
+    return 0
+
+
 def _report(args):
     from sim_core.studies.report import report_dir, report_study
 
@@ -115,6 +130,12 @@ def _add_serve_args(p):
     p.add_argument("--test-hooks", action="store_true", help=argparse.SUPPRESS)
 
 
+def _add_executor_args(p):
+    p.add_argument("--workers", type=int, default=None, help="process-pool size (all cores)")
+    p.add_argument("--scheduler", default=None, help="run on a Dask distributed cluster at tcp://HOST:PORT")
+    p.add_argument("--serial", action="store_true", help="fly in this process (debugging)")
+
+
 def build_parser():
     parser = argparse.ArgumentParser(prog="run_sim.py", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -131,13 +152,19 @@ def build_parser():
     sweep = sub.add_parser("sweep", help="fly a family of batch runs (footprint, grid, Monte Carlo) in parallel")
     sweep.add_argument("spec", help="a sweep spec TOML file, or the name of one in assets/sweeps/")
     sweep.add_argument("--out", required=True, help="output folder (results.csv, sweep.json, runs/)")
-    sweep.add_argument("--workers", type=int, default=None, help="process-pool size (all cores)")
-    sweep.add_argument("--scheduler", default=None, help="run on a Dask distributed cluster at tcp://HOST:PORT")
-    sweep.add_argument("--serial", action="store_true", help="fly in this process (debugging)")
+    _add_executor_args(sweep)
     sweep.add_argument("--resume", action="store_true",
                        help="continue DIR/results.csv, skipping finished run ids (automatic when it exists)")
     sweep.add_argument("--no-progress", action="store_true", help="no progress bar")
     sweep.set_defaults(func=_sweep)
+    opt = sub.add_parser("optimize", help="tune the control-law file's parameters over cases flown in the full hybrid")
+    opt.add_argument("spec", help="an optimization spec TOML file, or the name of one in assets/optimize/")
+    opt.add_argument("--out", required=True, help="output folder (trials.csv, cases.csv, best_trfcs.toml, study.db)")
+    _add_executor_args(opt)
+    opt.add_argument("--trials", type=int, default=None, help="the budget in candidates (the spec's trials)")
+    opt.add_argument("--resume", action="store_true", help="continue the study in DIR")
+    opt.add_argument("--no-progress", action="store_true", help="no progress bar")
+    opt.set_defaults(func=_optimize)
     report = sub.add_parser("report", help="figures and report.md of a batch or sweep folder, or a study")
     report.add_argument("dir", nargs="?", help="a batch output folder (telemetry.csv) or a sweep folder (results.csv)")
     report.add_argument("--out", default=None, help="where to write (the folder itself for RUN_DIR / SWEEP_DIR)")

@@ -172,7 +172,8 @@ def report_run(run_dir, out_dir=None):
     ws = plot_corridor(ax, [(name, tel)], summary)
     p1 = _save(fig, out / "corridor.png")
 
-    fig, axs = plt.subplots(2, 2, figsize=(10, 7), sharex=True)
+    has_attitude = "alpha_deg" in tel and "bank_deg" in tel
+    fig, axs = plt.subplots(3 if has_attitude else 2, 2, figsize=(10, 10 if has_attitude else 7), sharex=True)
     t = tel["t_s"]
     axs[0, 0].plot(t, tel["h_ft"] / 1000)
     axs[0, 0].set_ylabel("altitude, 1000 ft")
@@ -187,9 +188,14 @@ def report_run(run_dir, out_dir=None):
     axs[1, 1].plot(t, tel["qbar_psf"] / 100, label="qbar / 100 psf")
     axs[1, 1].set_ylabel("load factor, g")
     axs[1, 1].legend(fontsize=7)
+    if has_attitude:  # the control law's outputs beside the trajectory they shape
+        axs[2, 0].plot(t, tel["alpha_deg"])
+        axs[2, 0].set_ylabel("angle of attack, deg")
+        axs[2, 1].plot(t, tel["bank_deg"])
+        axs[2, 1].set_ylabel("bank angle, deg")
     for a in axs.flat:
         a.grid(alpha=0.3)
-    for a in axs[1]:
+    for a in axs[-1]:
         a.set_xlabel("time, s")
     fig.suptitle(name)
     p2 = _save(fig, out / "time_histories.png")
@@ -375,7 +381,12 @@ def report_dir(path, out_dir=None):
         return report_sweep(path, out_dir)
     if (path / "telemetry.csv").is_file():
         return report_run(path, out_dir)
-    raise ValueError(f"report: {str(path)!r} holds neither telemetry.csv (a batch run) nor results.csv (a sweep)")
+    if (path / "trials.csv").is_file():
+        from sim_core.studies.optimize import report_study_dir
+
+        return report_study_dir(path, out_dir)
+    raise ValueError(f"report: {str(path)!r} holds neither telemetry.csv (a batch run), results.csv (a sweep) "
+                     f"nor trials.csv (an optimization study)")
 
 
 # ------------------------------------------------------------------------------------------------

@@ -1,0 +1,117 @@
+"""The seed's TRFCS claims (seed 001, sections 1-3) as numbers measured on one entry's telemetry:
+the climb after the first pull-out (skip), the angle-of-attack band and the pitch oscillation
+after the first minute (smooth glide), the peaks and the end-of-entry miss. The tests, the
+optimization study (sim_core/studies/optimize.py) and tools/trfcs_claims.py all judge an entry
+with these functions, so a claim means the same number everywhere."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from sim_core import variables as C
+
+# the pitch motion the glide claim speaks of: swings of alpha bigger than this, peak to peak
+SWING_DEG = 5.0
+# a trend of the schedule (alpha following alpha_ref(V) over minutes) is not an oscillation: a
+# swing counts as pitch motion only if it takes less than this (the short period here is 5-20 s,
+# the skip's phugoid 150-300 s)
+SWING_MAX_S = 60.0
+GLIDE_AFTER_S = 60.0
+
+
+def rise_after_first_pullout_ft(rows) -> float:
+    """Largest altitude gain after the first minimum of altitude (the first pull-out); 0 if the
+    entry never pulls out."""
+    h = rows[:, C.CH_H_FT]
+    first_min = next((i for i in range(1, len(h) - 1) if h[i] <= h[i - 1] and h[i] < h[i + 1]), None)
+    if first_min is None:
+        return 0.0
+    return float(np.max(h[first_min:]) - h[first_min])
+
+
+def zigzag_turns(t, x, threshold):
+    """Turning points (times, values) of x, each reversal bigger than threshold (a zig-zag
+    filter: noise and ripples under the threshold are not turns)."""
+    if len(x) == 0:
+        return np.zeros(0), np.zeros(0)
+    turns_t, turns_x = [t[0]], [x[0]]
+    hi_i = lo_i = 0
+    direction = 0
+    for i in range(1, len(x)):
+        if direction >= 0:
+            if x[i] > x[hi_i]:
+                hi_i = i
+            if direction == 0 and x[i] < x[lo_i]:
+                lo_i = i
+            if x[hi_i] - x[i] > threshold and (direction == 1 or hi_i > lo_i):
+                turns_t.append(t[hi_i]); turns_x.append(x[hi_i])
+                direction, lo_i = -1, i
+                continue
+        if direction <= 0:
+            if x[i] < x[lo_i]:
+                lo_i = i
+            if x[i] - x[lo_i] > threshold and (direction == -1 or lo_i > hi_i):
+                turns_t.append(t[lo_i]); turns_x.append(x[lo_i])
+                direction, hi_i = 1, i
+    return np.array(turns_t), np.array(turns_x)
+
+
+def longest_oscillation_swings(t, alpha_deg, threshold=SWING_DEG, max_swing_s=SWING_MAX_S) -> int:
+    """The most consecutive swings of alpha, each more than ``threshold`` peak to peak and each
+    shorter than ``max_swing_s``: a cycle is two swings, so "no oscillation lasting beyond two
+    cycles" is a count of at most 4."""
+    tt, _ = zigzag_turns(t, alpha_deg, threshold)
+    best = run = 0
+    for k in range(1, len(tt)):
+        if tt[k] - tt[k - 1] < max_swing_s:
+            run += 1
+            best = max(best, run)
+        else:
+            run = 0
+    return best
+
+
+def entry_metrics(rows, summary) -> dict:
+    """The claims' figures for one entry (telemetry rows and run_batch's summary)."""
+    t = rows[:, C.CH_T_S]
+    after = t > GLIDE_AFTER_S
+    alpha = rows[after, C.CH_ALPHA_DEG]
+    peaks = summary["peaks"]
+    final = summary["final"]
+    return {
+        "end_reason": summary["end_reason"],
+        "rise_ft": rise_after_first_pullout_ft(rows),
+        "alpha_min_deg": float(alpha.min()) if len(alpha) else float("nan"),
+        "alpha_max_deg": float(alpha.max()) if len(alpha) else float("nan"),
+        "pitch_swings": longest_oscillation_swings(t[after], alpha),
+        "peak_Ts_R": float(peaks["Ts_R"]["value"]),
+        "peak_nz_g": float(peaks["nz_g"]["value"]),
+        "peak_qbar_psf": float(peaks["qbar_psf"]["value"]),
+        "final_rtg_nm": float(final["rtg_nm"]),
+        "final_crtg_nm": float(final["crtg_nm"]),
+        "miss_nm": float(np.hypot(final["rtg_nm"], final["crtg_nm"])),
+        "end_v_fps": float(rows[-1, C.CH_V_FPS]),
+        "end_h_ft": float(rows[-1, C.CH_H_FT]),
+    }
+
+
+def spread(values) -> float:
+    """(max - min) / mean: the claim's measure of independence from the initial state."""
+    v = np.asarray(values, dtype=float)
+    return float(np.ptp(v) / v.mean())
+
+
+def fly_metrics(doc_or_scenario) -> dict:
+    """Worker entry: fly one scenario document (or validated Scenario) through run_batch and
+    return its claims' figures (the telemetry stays in the worker)."""
+    import time
+
+    from sim_core.batch import run_batch
+    from sim_core.scenario import scenario_from_dict
+
+    scenario = scenario_from_dict(doc_or_scenario) if isinstance(doc_or_scenario, dict) else doc_or_scenario
+    wall0 = time.perf_counter()
+    result = run_batch(scenario)
+    out = entry_metrics(result.rows, result.summary)
+    out["wall_s"] = time.perf_counter() - wall0
+    return out
