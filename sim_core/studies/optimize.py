@@ -132,14 +132,19 @@ def apply_parameters(text: str, values: dict, parameters: list) -> str:
         if p.index is None:
             new = float(value)
         elif p.index == "+":
-            new = [float(v) + float(value) for v in current]
+            new = [round(float(v) + float(value), 9) for v in current]
         else:
             new = list(current)
             new[p.index] = float(value)
         _set_in(doc, p.path, new)
         section, key = ".".join(p.path[:-1]), p.path[-1]
         lines = _rewrite_line(lines, section, key, _lookup(doc, p.path))
-    return "".join(lines)
+    out = "".join(lines)
+    written = tomllib.loads(out)  # what flies must be what was asked: read the file back
+    for p in parameters:
+        if _lookup(written, p.path) != _lookup(doc, p.path):
+            raise OptimizeError([f"{'.'.join(p.path)}: the candidate file did not take the value"])
+    return out
 
 
 def _set_in(doc, path, value):
@@ -151,7 +156,7 @@ def _set_in(doc, path, value):
 
 def _rewrite_line(lines, section, key, value):
     current = ""
-    pattern = re.compile(rf"^(\s*{re.escape(key)}\s*=\s*)([^#\n]*?)(\s*(#.*)?)(\r?\n)?$")
+    pattern = re.compile(rf"^([ \t]*{re.escape(key)}[ \t]*=[ \t]*)([^#\n]*?)([ \t]*(#.*)?)(\r?\n)?$")
     for i, line in enumerate(lines):
         head = re.match(r"^\s*\[([^\]]+)\]", line)
         if head:
