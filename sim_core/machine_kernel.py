@@ -24,7 +24,7 @@ from sim_core.digital import state as S
 from sim_core.digital.frame import fill_digital_channels
 from sim_core.digital.translational import rk4_step, translational_derivatives
 from sim_core.dos.function_generator import fg1, fg2
-from sim_core.dos.modes import END_BUFFER_FULL, END_GROUND, END_NONFINITE, END_TF, END_VELOCITY
+from sim_core.dos.modes import END_BUFFER_FULL, END_GROUND, END_NONFINITE, END_RUNNING, END_TF, END_VELOCITY
 from sim_core.dos.reaction_jets import jets_for_commands, pwm_command, pwm_duty
 from sim_core.dos.timing import TICKS_PER_S
 from sim_core.dos.transfers import quantize
@@ -65,75 +65,108 @@ WORD_FULL_SCALE = (32768.0, 1024.0, 32.0, math.pi / 2, math.pi, 0.125, 0.125, 0.
                    8192.0, 128.0, 2.0**25, 2.0**23, math.pi, 2.0**14)
 
 
+@inline_kernel
+def fg_coefficients(alpha, de, mach, fg1_x, fg1_y, fg2_x, fg2_p, fg2_y):
+    """The function generator's eight coefficients at (alpha, delta_E, Mach), in Y.F_* order."""
+    a = alpha * DEG_PER_RAD
+    return (fg2(a, de * DEG_PER_RAD, fg2_x[FG2_CM], fg2_p[FG2_CM], fg2_y[FG2_CM]),
+            fg2(a, mach, fg2_x[FG2_CL], fg2_p[FG2_CL], fg2_y[FG2_CL]),
+            fg2(a, mach, fg2_x[FG2_CD], fg2_p[FG2_CD], fg2_y[FG2_CD]),
+            fg2(a, mach, fg2_x[FG2_CY_BETA], fg2_p[FG2_CY_BETA], fg2_y[FG2_CY_BETA]),
+            fg1(a, fg1_x[FG1_CN_BETA], fg1_y[FG1_CN_BETA]),
+            fg1(a, fg1_x[FG1_CL_BETA], fg1_y[FG1_CL_BETA]),
+            fg1(a, fg1_x[FG1_CN_DA], fg1_y[FG1_CN_DA]),
+            fg1(a, fg1_x[FG1_CL_DA], fg1_y[FG1_CL_DA]))
+
+
+@inline_kernel
+def function_generator_at(alpha, de, mach, fg1_x, fg1_y, fg2_x, fg2_p, fg2_y, dest, s):
+    """fg_coefficients into column s of dest ([Y.N_FG, run])."""
+    cm, cl, cd, cy_beta, cn_beta, cl_beta, cn_da, cl_da = fg_coefficients(alpha, de, mach, fg1_x, fg1_y, fg2_x,
+                                                                           fg2_p, fg2_y)
+    dest[Y.F_CM, s] = cm
+    dest[Y.F_CL, s] = cl
+    dest[Y.F_CD, s] = cd
+    dest[Y.F_CY_BETA, s] = cy_beta
+    dest[Y.F_CN_BETA, s] = cn_beta
+    dest[Y.F_CL_BETA, s] = cl_beta
+    dest[Y.F_CN_DA, s] = cn_da
+    dest[Y.F_CL_DA, s] = cl_da
+
+
 @kernel
 def function_generator(alpha, de, mach, fg1_x, fg1_y, fg2_x, fg2_p, fg2_y, dest):
-    a = alpha * DEG_PER_RAD
-    dest[Y.F_CM] = fg2(a, de * DEG_PER_RAD, fg2_x[FG2_CM], fg2_p[FG2_CM], fg2_y[FG2_CM])
-    dest[Y.F_CL] = fg2(a, mach, fg2_x[FG2_CL], fg2_p[FG2_CL], fg2_y[FG2_CL])
-    dest[Y.F_CD] = fg2(a, mach, fg2_x[FG2_CD], fg2_p[FG2_CD], fg2_y[FG2_CD])
-    dest[Y.F_CY_BETA] = fg2(a, mach, fg2_x[FG2_CY_BETA], fg2_p[FG2_CY_BETA], fg2_y[FG2_CY_BETA])
-    dest[Y.F_CN_BETA] = fg1(a, fg1_x[FG1_CN_BETA], fg1_y[FG1_CN_BETA])
-    dest[Y.F_CL_BETA] = fg1(a, fg1_x[FG1_CL_BETA], fg1_y[FG1_CL_BETA])
-    dest[Y.F_CN_DA] = fg1(a, fg1_x[FG1_CN_DA], fg1_y[FG1_CN_DA])
-    dest[Y.F_CL_DA] = fg1(a, fg1_x[FG1_CL_DA], fg1_y[FG1_CL_DA])
+    function_generator_at(alpha, de, mach, fg1_x, fg1_y, fg2_x, fg2_p, fg2_y, dest.reshape((Y.N_FG, 1)), 0)
 
 
-@kernel
-def trajectory_words(x, p, aux, t_s, row, w, bits):
-    """The digital's 16 words to the analog for the frame starting now (D-A converted)."""
+@inline_kernel
+def trajectory_words_at(x, p, aux, row, w, bits, s):
+    """The digital's 16 words to the analog for the frame starting now (D-A converted), into
+    column s of w ([Y.N_WORDS, run]); x, p, aux, row: that run's digital vectors."""
     r = x[S.X_R_FT]
     lat = x[S.X_LAT_RAD]
     vn, ve = x[S.X_VN_FPS], x[S.X_VE_FPS]
     v = aux[S.A_V_FPS]
     gamma = aux[S.A_GAMMA_RAD]
-    w[Y.W_V_FPS] = v
-    w[Y.W_QBAR_PSF] = aux[S.A_QBAR_PSF]
-    w[Y.W_MACH] = aux[S.A_MACH]
-    w[Y.W_GAMMA] = gamma
-    w[Y.W_SIGMA] = aux[S.A_SIGMA_RAD]
-    w[Y.W_GAMMADOT_GRAV] = aux[S.A_GAMMADOT_GRAV]
-    w[Y.W_SIGMADOT_GRAV] = aux[S.A_SIGMADOT_GRAV]
-    w[Y.W_WN_N] = ve / r
-    w[Y.W_WN_E] = -vn / r
-    w[Y.W_WN_D] = -ve * math.tan(lat) / r
-    w[Y.W_TS_R] = aux[S.A_TS_R]
-    w[Y.W_TSDOT_R_S] = aux[S.A_TSDOT_R_S]
-    w[Y.W_DR_ERR_FT] = row[C.CH_DR_ERR_NM] * FT_PER_NM
-    w[Y.W_CR_ERR_FT] = row[C.CH_CR_ERR_NM] * FT_PER_NM
-    w[Y.W_HEADING_ERR] = math.radians(row[C.CH_HEADING_ERR_DEG])
-    w[Y.W_MASS_SLUG] = p[S.P_MASS_SLUG]
+    w[Y.W_V_FPS, s] = v
+    w[Y.W_QBAR_PSF, s] = aux[S.A_QBAR_PSF]
+    w[Y.W_MACH, s] = aux[S.A_MACH]
+    w[Y.W_GAMMA, s] = gamma
+    w[Y.W_SIGMA, s] = aux[S.A_SIGMA_RAD]
+    w[Y.W_GAMMADOT_GRAV, s] = aux[S.A_GAMMADOT_GRAV]
+    w[Y.W_SIGMADOT_GRAV, s] = aux[S.A_SIGMADOT_GRAV]
+    w[Y.W_WN_N, s] = ve / r
+    w[Y.W_WN_E, s] = -vn / r
+    w[Y.W_WN_D, s] = -ve * math.tan(lat) / r
+    w[Y.W_TS_R, s] = aux[S.A_TS_R]
+    w[Y.W_TSDOT_R_S, s] = aux[S.A_TSDOT_R_S]
+    w[Y.W_DR_ERR_FT, s] = row[C.CH_DR_ERR_NM] * FT_PER_NM
+    w[Y.W_CR_ERR_FT, s] = row[C.CH_CR_ERR_NM] * FT_PER_NM
+    w[Y.W_HEADING_ERR, s] = math.radians(row[C.CH_HEADING_ERR_DEG])
+    w[Y.W_MASS_SLUG, s] = p[S.P_MASS_SLUG]
     if bits > 0:
         for i in range(Y.N_WORDS):
-            w[i] = quantize(w[i], WORD_FULL_SCALE[i], bits)
+            w[i, s] = quantize(w[i, s], WORD_FULL_SCALE[i], bits)
+
+
+@kernel
+def trajectory_words(x, p, aux, t_s, row, w, bits):
+    """trajectory_words_at for a one-run word vector w."""
+    trajectory_words_at(x, p, aux, row, w.reshape((Y.N_WORDS, 1)), bits, 0)
+
+
+@inline_kernel
+def fill_analog_channels_at(row, y, out, s):
+    row[C.CH_ALPHA_DEG] = out[Y.O_ALPHA, s] * DEG_PER_RAD
+    row[C.CH_BETA_DEG] = out[Y.O_BETA, s] * DEG_PER_RAD
+    row[C.CH_BANK_DEG] = out[Y.O_MU, s] * DEG_PER_RAD
+    row[C.CH_P_DPS] = y[Y.Y_P, s] * DEG_PER_RAD
+    row[C.CH_Q_DPS] = y[Y.Y_Q, s] * DEG_PER_RAD
+    row[C.CH_R_DPS] = y[Y.Y_R, s] * DEG_PER_RAD
+    row[C.CH_THETA_DEG] = out[Y.O_THETA, s] * DEG_PER_RAD
+    row[C.CH_PHI_DEG] = out[Y.O_PHI, s] * DEG_PER_RAD
+    row[C.CH_PSI_DEG] = out[Y.O_PSI, s] * DEG_PER_RAD
+    row[C.CH_ALPHA_DOT_DPS] = out[Y.O_ALPHA_DOT, s] * DEG_PER_RAD
+    row[C.CH_BETA_DOT_DPS] = out[Y.O_BETA_DOT, s] * DEG_PER_RAD
+    row[C.CH_DELTA_E_DEG] = y[Y.Y_DE, s] * DEG_PER_RAD
+    row[C.CH_DELTA_A_DEG] = y[Y.Y_DA, s] * DEG_PER_RAD
+    row[C.CH_DELTA_R_DEG] = y[Y.Y_DR, s] * DEG_PER_RAD
+    row[C.CH_TDOT_R_S] = out[Y.O_TDOT_R_S, s]
+    row[C.CH_DTDOT_R_S] = out[Y.O_DTDOT_R_S, s]
+    row[C.CH_JETS] = out[Y.O_JETS, s]
+    row[C.CH_PROPELLANT_SLUG] = y[Y.Y_PROPELLANT, s]
+    row[C.CH_NZ_G] = out[Y.O_NZ_G, s]
 
 
 @kernel
 def fill_analog_channels(row, y, out):
-    row[C.CH_ALPHA_DEG] = out[Y.O_ALPHA] * DEG_PER_RAD
-    row[C.CH_BETA_DEG] = out[Y.O_BETA] * DEG_PER_RAD
-    row[C.CH_BANK_DEG] = out[Y.O_MU] * DEG_PER_RAD
-    row[C.CH_P_DPS] = y[Y.Y_P] * DEG_PER_RAD
-    row[C.CH_Q_DPS] = y[Y.Y_Q] * DEG_PER_RAD
-    row[C.CH_R_DPS] = y[Y.Y_R] * DEG_PER_RAD
-    row[C.CH_THETA_DEG] = out[Y.O_THETA] * DEG_PER_RAD
-    row[C.CH_PHI_DEG] = out[Y.O_PHI] * DEG_PER_RAD
-    row[C.CH_PSI_DEG] = out[Y.O_PSI] * DEG_PER_RAD
-    row[C.CH_ALPHA_DOT_DPS] = out[Y.O_ALPHA_DOT] * DEG_PER_RAD
-    row[C.CH_BETA_DOT_DPS] = out[Y.O_BETA_DOT] * DEG_PER_RAD
-    row[C.CH_DELTA_E_DEG] = y[Y.Y_DE] * DEG_PER_RAD
-    row[C.CH_DELTA_A_DEG] = y[Y.Y_DA] * DEG_PER_RAD
-    row[C.CH_DELTA_R_DEG] = y[Y.Y_DR] * DEG_PER_RAD
-    row[C.CH_TDOT_R_S] = out[Y.O_TDOT_R_S]
-    row[C.CH_DTDOT_R_S] = out[Y.O_DTDOT_R_S]
-    row[C.CH_JETS] = out[Y.O_JETS]
-    row[C.CH_PROPELLANT_SLUG] = y[Y.Y_PROPELLANT]
-    row[C.CH_NZ_G] = out[Y.O_NZ_G]
+    fill_analog_channels_at(row, y.reshape((Y.N_Y, 1)), out.reshape((Y.N_OUT, 1)), 0)
 
 
 @kernel
 def _attitude_now(y, c):
     """(alpha, beta, mu) at y (c receives the attitude)."""
-    att = analog_attitude(y, c)
+    att = analog_attitude(y.reshape((Y.N_Y, 1)), c.reshape((3, 3, 1)), 0)
     return att[0], att[1], att[2]
 
 
@@ -155,28 +188,143 @@ def _jet_mask(propellant, duty_pitch, duty_roll, duty_yaw, phase, period, min_pu
 
 
 @kernel
-def _jet_duties(y, w, out, ap, dos):
-    """Attitude errors about the stability axes, resolved to body roll and yaw, as duty cycles."""
-    if w[Y.W_QBAR_PSF] >= ap[A.AP_JET_QBAR_MAX_PSF]:
-        dos[D_DUTY_PITCH] = 0.0
-        dos[D_DUTY_ROLL] = 0.0
-        dos[D_DUTY_YAW] = 0.0
+def jet_duties(y, w, out, ap, dos, s):
+    """Attitude errors about the stability axes, resolved to body roll and yaw, as duty cycles
+    (at the start of each PWM period)."""
+    qbar = w[Y.W_QBAR_PSF, s]
+    alpha = out[Y.O_ALPHA, s]
+    tau = ap[A.AP_JET_RATE_TAU_S, s]
+    p, q, r = y[Y.Y_P, s], y[Y.Y_Q, s], y[Y.Y_R, s]
+    alpha_cmd, mu_cmd, mu, beta = out[Y.O_ALPHA_CMD, s], out[Y.O_MU_CMD, s], out[Y.O_MU, s], out[Y.O_BETA, s]
+    dz, full = ap[A.AP_JET_DEADZONE, s], ap[A.AP_JET_FULL, s]
+    qbar_max, pitch_qbar_max = ap[A.AP_JET_QBAR_MAX_PSF, s], ap[A.AP_JET_PITCH_QBAR_MAX_PSF, s]
+    if qbar >= qbar_max:
+        dos[D_DUTY_PITCH, s] = 0.0
+        dos[D_DUTY_ROLL, s] = 0.0
+        dos[D_DUTY_YAW, s] = 0.0
         return
-    alpha = out[Y.O_ALPHA]
     ca, sa = math.cos(alpha), math.sin(alpha)
-    tau = ap[A.AP_JET_RATE_TAU_S]
-    p, q, r = y[Y.Y_P], y[Y.Y_Q], y[Y.Y_R]
-    e_pitch = (out[Y.O_ALPHA_CMD] - alpha) - tau * q
-    e_bank = (out[Y.O_MU_CMD] - out[Y.O_MU]) - tau * (p * ca + r * sa)
-    e_slip = out[Y.O_BETA] - tau * (r * ca - p * sa)
+    e_pitch = (alpha_cmd - alpha) - tau * q
+    e_bank = (mu_cmd - mu) - tau * (p * ca + r * sa)
+    e_slip = beta - tau * (r * ca - p * sa)
     e_roll = e_bank * ca - e_slip * sa
     e_yaw = e_bank * sa + e_slip * ca
-    dz, full = ap[A.AP_JET_DEADZONE], ap[A.AP_JET_FULL]
     # pitch jets hand over to the elevator earlier than the roll and yaw jets (as on the orbiter)
-    pitch_on = w[Y.W_QBAR_PSF] < ap[A.AP_JET_PITCH_QBAR_MAX_PSF]
-    dos[D_DUTY_PITCH] = pwm_duty(e_pitch, dz, full) if pitch_on else 0.0
-    dos[D_DUTY_ROLL] = pwm_duty(e_roll, dz, full)
-    dos[D_DUTY_YAW] = pwm_duty(e_yaw, dz, full)
+    pitch_on = qbar < pitch_qbar_max
+    dos[D_DUTY_PITCH, s] = pwm_duty(e_pitch, dz, full) if pitch_on else 0.0
+    dos[D_DUTY_ROLL, s] = pwm_duty(e_roll, dz, full)
+    dos[D_DUTY_YAW, s] = pwm_duty(e_yaw, dz, full)
+
+
+@kernel
+def frame_words(s, t_s, x, u, p, dwork, daux, atm_h0_ft, atm_dh_ft, atm_columns, fg2_x, fg2_p, fg2_y,
+                profile_v_fps, profile_rtg_ft, profile_crtg_ft, row, y, w, ap, sched, sv, bits):
+    """The start of a digital frame for run s: its digital channels into row, the trajectory words
+    (D-A), the pitch law's schedules at their V, and gamma, sigma handed to the analog."""
+    translational_derivatives(x, u, p, atm_h0_ft, atm_dh_ft, atm_columns, fg2_x, fg2_p, fg2_y, dwork[5], daux)
+    fill_digital_channels(row, x, u, p, t_s, daux, profile_v_fps, profile_rtg_ft, profile_crtg_ft)
+    trajectory_words_at(x, p, daux, row, w, bits, s)
+    schedule_values(w, ap, sched, sv, s)
+    y[Y.Y_GAMMA, s] = w[Y.W_GAMMA, s]
+    y[Y.Y_SIGMA, s] = w[Y.W_SIGMA, s]
+
+
+@kernel
+def telemetry_row(s, started, alpha, y, w, f, f_pending, inp, ap, sched, trim_alpha_deg, trim_de_deg, dos,
+                  jet_moments, jet_flow, c, dy_now, out, fg1_x, fg1_y, fg2_x, fg2_p, fg2_y, row, mode_code):
+    """The analog channels of run s's telemetry row at this very instant (not at the start of
+    the last step); on the very first row, the function generator loaded at IC first."""
+    if started == 0:
+        function_generator_at(alpha, y[Y.Y_DE, s], w[Y.W_MACH, s], fg1_x, fg1_y, fg2_x, fg2_p, fg2_y, f, s)
+        for i in range(Y.N_FG):
+            f_pending[i, s] = f[i, s]
+    analog_derivatives(y, w, f, inp, ap, sched, trim_alpha_deg, trim_de_deg, int(dos[D_JETS, s]),
+                       jet_moments, jet_flow, c, dy_now, out, s)
+    fill_analog_channels_at(row, y, out, s)
+    row[C.CH_MODE] = mode_code
+
+
+@inline_kernel
+def end_of_run(row, started, stop_altitude_ft, stop_velocity_fps):
+    """Why a run ends at this telemetry row (END_RUNNING: it goes on)."""
+    if not math.isfinite(row[C.CH_H_FT]) or not math.isfinite(row[C.CH_ALPHA_DEG]):
+        return END_NONFINITE
+    if started != 0 and row[C.CH_H_FT] <= stop_altitude_ft:
+        return END_GROUND
+    if started != 0 and row[C.CH_V_FPS] <= stop_velocity_fps:
+        return END_VELOCITY
+    return END_RUNNING
+
+
+@kernel
+def frame_transfers(s, alpha, beta, mu, howe, bits, frame_s, dos, x, u, p, atm_h0_ft, atm_dh_ft, atm_columns,
+                    fg2_x, fg2_p, fg2_y, dwork, daux):
+    """A-D: run s's attitude to the digital, extrapolated over the frame's delay when
+    compensated; then the digital's RK4 step over the frame."""
+    if howe:
+        alpha += 1.5 * dos[D_LAST_ALPHA_DOT, s] * frame_s
+        beta += 1.5 * dos[D_LAST_BETA_DOT, s] * frame_s
+        mu += 1.5 * dos[D_LAST_MU_DOT, s] * frame_s
+    if bits > 0:
+        alpha = quantize(alpha, FS_ANGLE, bits)
+        beta = quantize(beta, FS_ANGLE, bits)
+        mu = quantize(mu, FS_ANGLE, bits)
+    u[S.U_ALPHA_RAD] = alpha
+    u[S.U_BETA_RAD] = beta
+    u[S.U_MU_RAD] = mu
+    rk4_step(x, u, p, frame_s, atm_h0_ft, atm_dh_ft, atm_columns, fg2_x, fg2_p, fg2_y, dwork, daux)
+
+
+@kernel
+def fg_sample(s, alpha, y, w, f, f_pending, dos, howe, bits, pipeline, fg_s, fg1_x, fg1_y, fg2_x, fg2_p, fg2_y):
+    """A function-generator sample of run s: alpha (compensated) and delta_E in (A-D), the
+    coefficients out (D-A), one sample late when pipelined."""
+    de = y[Y.Y_DE, s]
+    if howe:
+        alpha += 1.5 * dos[D_LAST_ALPHA_DOT, s] * fg_s
+    if bits > 0:
+        alpha = quantize(alpha, FS_ANGLE, bits)
+        de = quantize(de, FS_ANGLE, bits)
+    if pipeline:
+        for i in range(Y.N_FG):
+            f[i, s] = f_pending[i, s]
+        function_generator_at(alpha, de, w[Y.W_MACH, s], fg1_x, fg1_y, fg2_x, fg2_p, fg2_y, f_pending, s)
+    else:
+        function_generator_at(alpha, de, w[Y.W_MACH, s], fg1_x, fg1_y, fg2_x, fg2_p, fg2_y, f, s)
+    if bits > 0:
+        for i in range(Y.N_FG):
+            f[i, s] = quantize(f[i, s], FS_COEFF, bits)
+
+
+@inline_kernel
+def analog_step(s, att, first, h, phase, pwm_period, min_pulse, y, dy, dy_prev, w, f, inp, ap, sv,
+                trim_alpha_deg, trim_de_deg, jet_moments, jet_flow, c, out, dos):
+    """One analog step of run s at the attitude att (analog_attitude): the jets on at this point
+    of the PWM period, the analog's rates, the TRFCS, the actuators, and the second-order
+    Adams-Bashforth step (Euler on the first step, ``first``: the history is empty)."""
+    jets = _jet_mask(y[Y.Y_PROPELLANT, s], dos[D_DUTY_PITCH, s], dos[D_DUTY_ROLL, s], dos[D_DUTY_YAW, s], phase,
+                     pwm_period, min_pulse, int(inp[Y.I_JET_STUCK_ON, s]), int(inp[Y.I_JET_FAILED_OFF, s]))
+    dos[D_JETS, s] = jets
+    # analog_derivatives without the Euler angles (which only telemetry reads)
+    nz_g = analog_rates(y, w, f, inp, ap, jets, jet_moments, jet_flow, c, att, dy, out, s)
+    alpha_cmd, excess = pitch_command(y, w, inp, ap, sv, nz_g, s)
+    mu_wanted = bank_command(y, w, inp, ap, excess, s)
+    analog_controls(y, inp, ap, trim_alpha_deg, trim_de_deg, att[2], alpha_cmd, mu_wanted, dy, out, s)
+    dos[D_LAST_ALPHA_DOT, s] = out[Y.O_ALPHA_DOT, s]
+    dos[D_LAST_BETA_DOT, s] = out[Y.O_BETA_DOT, s]
+    dos[D_LAST_MU_DOT, s] = out[Y.O_MU_DOT, s]
+    if first:
+        for i in range(Y.N_Y):
+            dy_prev[i, s] = dy[i, s]
+    for i in range(Y.N_Y):
+        step = 1.5 * dy[i, s] - 0.5 * dy_prev[i, s]
+        y[i, s] += h * step
+        dy_prev[i, s] = dy[i, s]
+    inv_norm = 1.0 / math.sqrt(y[Y.Y_Q0, s] ** 2 + y[Y.Y_Q1, s] ** 2 + y[Y.Y_Q2, s] ** 2 + y[Y.Y_Q3, s] ** 2)
+    for i in range(Y.Y_Q0, Y.Y_Q3 + 1):
+        y[i, s] *= inv_norm
+    if y[Y.Y_PROPELLANT, s] < 0.0:
+        y[Y.Y_PROPELLANT, s] = 0.0
 
 
 @kernel
@@ -185,7 +333,12 @@ def run_machine(tick, end_tick, mc, x, u, p, dwork, daux, atm_h0_ft, atm_dh_ft, 
                 y, dy, dy_prev, w, f, f_pending, inp, ap, sched, trim_alpha_deg, trim_de_deg,
                 jet_moments, jet_flow, dos, c, out, scratch, rows, first_row, mode_code, started):
     """Operate the machine from ``tick`` to ``end_tick`` (or a stop). Returns (rows written,
-    end reason, tick, started). ``started`` = 0 on the very first call: the AB2 history is empty."""
+    end reason, tick, started). ``started`` = 0 on the very first call: the AB2 history is empty.
+
+    The machine's arithmetic is in the per-run functions above (frame_words, telemetry_row,
+    frame_transfers, fg_sample, jet_duties, analog_step), which take the analog section's arrays
+    as [quantity, run] and a run's column: here one run, column 0 of 2-D views of the machine's
+    vectors; sim_core.hybrid_fan flies many runs through the same functions."""
     analog_ticks = int(mc[MC_ANALOG_TICKS])
     frame_ticks = int(mc[MC_FRAME_TICKS])
     fg_ticks = int(mc[MC_FG_TICKS])
@@ -197,11 +350,14 @@ def run_machine(tick, end_tick, mc, x, u, p, dwork, daux, atm_h0_ft, atm_dh_ft, 
     h = analog_ticks / TICKS_PER_S
     pwm_period = mc[MC_PWM_TICKS]
     min_pulse = mc[MC_MIN_PULSE_TICKS]
-    jet_stuck = int(inp[Y.I_JET_STUCK_ON])
-    jet_failed = int(inp[Y.I_JET_FAILED_OFF])
-    dy_now = np.empty(Y.N_Y)  # scratch for the telemetry instant's outputs (allocated once a call)
-    sv = np.empty(N_SV)  # the pitch law's velocity schedules: they change only with the words
-    schedule_values(w, ap, sched, sv)
+    # one run as column 0 of [quantity, run] views (no copies: writes go to the machine's vectors)
+    y2, dy2, dy_prev2 = y.reshape((Y.N_Y, 1)), dy.reshape((Y.N_Y, 1)), dy_prev.reshape((Y.N_Y, 1))
+    w2, f2, f_pending2 = w.reshape((Y.N_WORDS, 1)), f.reshape((Y.N_FG, 1)), f_pending.reshape((Y.N_FG, 1))
+    inp2, ap2, dos2 = inp.reshape((Y.N_INPUTS, 1)), ap.reshape((ap.shape[0], 1)), dos.reshape((N_D, 1))
+    c2, out2 = c.reshape((3, 3, 1)), out.reshape((Y.N_OUT, 1))
+    dy_now = np.empty((Y.N_Y, 1))  # scratch for the telemetry instant's outputs (allocated once a call)
+    sv = np.empty((N_SV, 1))  # the pitch law's velocity schedules: they change only with the words
+    schedule_values(w2, ap2, sched, sv, 0)
     fg_phase = tick % fg_ticks  # tick % fg_ticks and tick % pwm_ticks, kept as counters
     pwm_phase = tick % pwm_ticks
     n = first_row
@@ -212,104 +368,37 @@ def run_machine(tick, end_tick, mc, x, u, p, dwork, daux, atm_h0_ft, atm_dh_ft, 
             if n >= rows.shape[0] and telemetry_due:
                 return n, END_BUFFER_FULL, tick, started
             dos[D_NEXT_FRAME_TICK] = tick + frame_ticks
-            t_s = tick / TICKS_PER_S
             row = scratch
-            translational_derivatives(x, u, p, atm_h0_ft, atm_dh_ft, atm_columns, fg2_x, fg2_p, fg2_y,
-                                      dwork[5], daux)
-            fill_digital_channels(row, x, u, p, t_s, daux, profile_v_fps, profile_rtg_ft, profile_crtg_ft)
-            trajectory_words(x, p, daux, t_s, row, w, bits)
-            schedule_values(w, ap, sched, sv)
-            y[Y.Y_GAMMA] = w[Y.W_GAMMA]
-            y[Y.Y_SIGMA] = w[Y.W_SIGMA]
-            att = analog_attitude(y, c)
+            frame_words(0, tick / TICKS_PER_S, x, u, p, dwork, daux, atm_h0_ft, atm_dh_ft, atm_columns, fg2_x, fg2_p,
+                        fg2_y, profile_v_fps, profile_rtg_ft, profile_crtg_ft, row, y2, w2, ap2, sched, sv, bits)
+            att = analog_attitude(y2, c2, 0)
             alpha, beta, mu = att[0], att[1], att[2]
             if telemetry_due:
                 dos[D_NEXT_TELEMETRY_TICK] = tick + telemetry_ticks
-                if started == 0:
-                    # the very first row: the function generator loaded at IC
-                    function_generator(alpha, y[Y.Y_DE], w[Y.W_MACH], fg1_x, fg1_y, fg2_x, fg2_p, fg2_y, f)
-                    for i in range(Y.N_FG):
-                        f_pending[i] = f[i]
-                # the analog outputs at this very instant, not at the start of the last step
-                analog_derivatives(y, w, f, inp, ap, sched, trim_alpha_deg, trim_de_deg, int(dos[D_JETS]),
-                                   jet_moments, jet_flow, c, dy_now, out)
-                fill_analog_channels(row, y, out)
-                row[C.CH_MODE] = mode_code
+                telemetry_row(0, started, alpha, y2, w2, f2, f_pending2, inp2, ap2, sched, trim_alpha_deg, trim_de_deg,
+                              dos2, jet_moments, jet_flow, c2, dy_now, out2, fg1_x, fg1_y, fg2_x, fg2_p, fg2_y, row,
+                              mode_code)
                 for i in range(row.shape[0]):
                     rows[n, i] = row[i]
                 n += 1
-                if not math.isfinite(row[C.CH_H_FT]) or not math.isfinite(row[C.CH_ALPHA_DEG]):
-                    reason = END_NONFINITE
+                reason = end_of_run(row, started, mc[MC_STOP_ALTITUDE_FT], mc[MC_STOP_VELOCITY_FPS])
+                if reason != END_RUNNING:
                     break
-                if started != 0 and row[C.CH_H_FT] <= mc[MC_STOP_ALTITUDE_FT]:
-                    reason = END_GROUND
-                    break
-                if started != 0 and row[C.CH_V_FPS] <= mc[MC_STOP_VELOCITY_FPS]:
-                    reason = END_VELOCITY
-                    break
-            # A-D: the attitude to the digital, extrapolated over the frame's delay when compensated
-            frame_s = frame_ticks / TICKS_PER_S
-            if howe:
-                alpha += 1.5 * dos[D_LAST_ALPHA_DOT] * frame_s
-                beta += 1.5 * dos[D_LAST_BETA_DOT] * frame_s
-                mu += 1.5 * dos[D_LAST_MU_DOT] * frame_s
-            if bits > 0:
-                alpha = quantize(alpha, FS_ANGLE, bits)
-                beta = quantize(beta, FS_ANGLE, bits)
-                mu = quantize(mu, FS_ANGLE, bits)
-            u[S.U_ALPHA_RAD] = alpha
-            u[S.U_BETA_RAD] = beta
-            u[S.U_MU_RAD] = mu
-            rk4_step(x, u, p, frame_s, atm_h0_ft, atm_dh_ft, atm_columns, fg2_x, fg2_p, fg2_y, dwork, daux)
+                reason = END_TF
+            frame_transfers(0, alpha, beta, mu, howe, bits, frame_ticks / TICKS_PER_S, dos2, x, u, p, atm_h0_ft,
+                            atm_dh_ft, atm_columns, fg2_x, fg2_p, fg2_y, dwork, daux)
 
         # the attitude at this step: the function generator's sample and the analog's rates
-        att = analog_attitude(y, c)
+        att = analog_attitude(y2, c2, 0)
         if fg_phase < analog_ticks:  # a sample instant fell in (previous step, this step]
-            alpha = att[0]
-            de = y[Y.Y_DE]
-            if howe:
-                alpha += 1.5 * dos[D_LAST_ALPHA_DOT] * (fg_ticks / TICKS_PER_S)
-            if bits > 0:
-                alpha = quantize(alpha, FS_ANGLE, bits)
-                de = quantize(de, FS_ANGLE, bits)
-            if pipeline:
-                for i in range(Y.N_FG):
-                    f[i] = f_pending[i]
-                function_generator(alpha, de, w[Y.W_MACH], fg1_x, fg1_y, fg2_x, fg2_p, fg2_y, f_pending)
-            else:
-                function_generator(alpha, de, w[Y.W_MACH], fg1_x, fg1_y, fg2_x, fg2_p, fg2_y, f)
-            if bits > 0:
-                for i in range(Y.N_FG):
-                    f[i] = quantize(f[i], FS_COEFF, bits)
-
+            fg_sample(0, att[0], y2, w2, f2, f_pending2, dos2, howe, bits, pipeline, fg_ticks / TICKS_PER_S,
+                      fg1_x, fg1_y, fg2_x, fg2_p, fg2_y)
         phase = pwm_phase
         if phase < analog_ticks:
-            _jet_duties(y, w, out, ap, dos)
-        jets = _jet_mask(y[Y.Y_PROPELLANT], dos[D_DUTY_PITCH], dos[D_DUTY_ROLL], dos[D_DUTY_YAW], phase,
-                         pwm_period, min_pulse, jet_stuck, jet_failed)
-        dos[D_JETS] = jets
-
-        # analog_derivatives without the Euler angles (which only telemetry reads)
-        nz_g = analog_rates(y, w, f, inp, ap, jets, jet_moments, jet_flow, c, att, dy, out)
-        alpha_cmd, excess = pitch_command(y, w, inp, ap, sv, nz_g)
-        mu_wanted = bank_command(y, w, inp, ap, excess)
-        analog_controls(y, inp, ap, trim_alpha_deg, trim_de_deg, att[2], alpha_cmd, mu_wanted, dy, out)
-        dos[D_LAST_ALPHA_DOT] = out[Y.O_ALPHA_DOT]
-        dos[D_LAST_BETA_DOT] = out[Y.O_BETA_DOT]
-        dos[D_LAST_MU_DOT] = out[Y.O_MU_DOT]
-        if started == 0:
-            for i in range(Y.N_Y):
-                dy_prev[i] = dy[i]
-            started = 1
-        for i in range(Y.N_Y):
-            step = 1.5 * dy[i] - 0.5 * dy_prev[i]
-            y[i] += h * step
-            dy_prev[i] = dy[i]
-        inv_norm = 1.0 / math.sqrt(y[Y.Y_Q0] ** 2 + y[Y.Y_Q1] ** 2 + y[Y.Y_Q2] ** 2 + y[Y.Y_Q3] ** 2)
-        for i in range(Y.Y_Q0, Y.Y_Q3 + 1):
-            y[i] *= inv_norm
-        if y[Y.Y_PROPELLANT] < 0.0:
-            y[Y.Y_PROPELLANT] = 0.0
+            jet_duties(y2, w2, out2, ap2, dos2, 0)
+        analog_step(0, att, started == 0, h, phase, pwm_period, min_pulse, y2, dy2, dy_prev2, w2, f2, inp2, ap2, sv,
+                    trim_alpha_deg, trim_de_deg, jet_moments, jet_flow, c2, out2, dos2)
+        started = 1
         tick += analog_ticks
         fg_phase += analog_ticks
         while fg_phase >= fg_ticks:

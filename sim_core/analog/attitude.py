@@ -11,21 +11,24 @@ their rates from the same kinematics, so attitude and aerodynamic angles can nev
 
 import math
 
-from sim_core.jit import kernel
+from sim_core.jit import inline_kernel, kernel
+
+
+@inline_kernel
+def dcm_elements(q0, q1, q2, q3):
+    """The body -> NED direction cosines (v_ned = c @ v_body) as (c00, c01, c02, c10, ..., c22)."""
+    return (q0 * q0 + q1 * q1 - q2 * q2 - q3 * q3, 2.0 * (q1 * q2 - q0 * q3), 2.0 * (q1 * q3 + q0 * q2),
+            2.0 * (q1 * q2 + q0 * q3), q0 * q0 - q1 * q1 + q2 * q2 - q3 * q3, 2.0 * (q2 * q3 - q0 * q1),
+            2.0 * (q1 * q3 - q0 * q2), 2.0 * (q2 * q3 + q0 * q1), q0 * q0 - q1 * q1 - q2 * q2 + q3 * q3)
 
 
 @kernel
 def dcm_from_quaternion(q0, q1, q2, q3, c):
     """c[i, j]: body -> NED direction cosines (v_ned = c @ v_body)."""
-    c[0, 0] = q0 * q0 + q1 * q1 - q2 * q2 - q3 * q3
-    c[0, 1] = 2.0 * (q1 * q2 - q0 * q3)
-    c[0, 2] = 2.0 * (q1 * q3 + q0 * q2)
-    c[1, 0] = 2.0 * (q1 * q2 + q0 * q3)
-    c[1, 1] = q0 * q0 - q1 * q1 + q2 * q2 - q3 * q3
-    c[1, 2] = 2.0 * (q2 * q3 - q0 * q1)
-    c[2, 0] = 2.0 * (q1 * q3 - q0 * q2)
-    c[2, 1] = 2.0 * (q2 * q3 + q0 * q1)
-    c[2, 2] = q0 * q0 - q1 * q1 - q2 * q2 + q3 * q3
+    e = dcm_elements(q0, q1, q2, q3)
+    for i in range(3):
+        for j in range(3):
+            c[i, j] = e[3 * i + j]
 
 
 @kernel
@@ -144,9 +147,16 @@ def aero_angles_trig(c, vn, ve, vd):
     them at every step, and a square root costs less than the four calls it replaces): with the
     unit velocity (u, v, w) in body axes, cos beta = sqrt(u^2 + w^2), cos alpha = u / cos beta,
     sin alpha = w / cos beta, sin beta = v."""
-    u = c[0, 0] * vn + c[1, 0] * ve + c[2, 0] * vd
-    v = c[0, 1] * vn + c[1, 1] * ve + c[2, 1] * vd
-    w = c[0, 2] * vn + c[1, 2] * ve + c[2, 2] * vd
+    return aero_angles_trig_of(c[0, 0], c[0, 1], c[0, 2], c[1, 0], c[1, 1], c[1, 2], c[2, 0], c[2, 1], c[2, 2],
+                               vn, ve, vd)
+
+
+@kernel
+def aero_angles_trig_of(c00, c01, c02, c10, c11, c12, c20, c21, c22, vn, ve, vd):
+    """aero_angles_trig of the attitude given by its nine direction cosines (c_ij = c[i, j])."""
+    u = c00 * vn + c10 * ve + c20 * vd
+    v = c01 * vn + c11 * ve + c21 * vd
+    w = c02 * vn + c12 * ve + c22 * vd
     alpha = math.atan2(w, u)
     sb = min(1.0, max(-1.0, v))
     beta = math.asin(sb)
@@ -157,9 +167,9 @@ def aero_angles_trig(c, vn, ve, vd):
         ca, sa = 1.0, 0.0
     cb = uw
     # wind y axis in body is (-ca sb, cb, -sa sb); in NED:
-    wyn = -ca * sb * c[0, 0] + cb * c[0, 1] - sa * sb * c[0, 2]
-    wye = -ca * sb * c[1, 0] + cb * c[1, 1] - sa * sb * c[1, 2]
-    wyd = -ca * sb * c[2, 0] + cb * c[2, 1] - sa * sb * c[2, 2]
+    wyn = -ca * sb * c00 + cb * c01 - sa * sb * c02
+    wye = -ca * sb * c10 + cb * c11 - sa * sb * c12
+    wyd = -ca * sb * c20 + cb * c21 - sa * sb * c22
     yn, ye, yd, zn, ze, zd = _unbanked_axes(vn, ve, vd)
     mu_y = wyn * zn + wye * ze + wyd * zd
     mu_x = wyn * yn + wye * ye + wyd * yd

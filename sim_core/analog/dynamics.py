@@ -31,7 +31,7 @@ import numpy as np
 
 from sim_core.analog import params as A
 from sim_core.analog import state as Y
-from sim_core.analog.attitude import aero_angles_trig, dcm_from_quaternion, euler_from_dcm
+from sim_core.analog.attitude import aero_angles_trig_of, dcm_elements, euler_from_dcm
 from sim_core.analog.trfcs import N_SV, bank_command, clamp, lateral_commands, pitch_command, schedule_values
 from sim_core.dos.function_generator import fg1
 from sim_core.jit import inline_kernel, kernel
@@ -43,7 +43,7 @@ def _actuator_rate(position, command, lo, hi, rate_max, tau):
     return clamp((target - position) / tau, -rate_max, rate_max)
 
 
-@kernel
+@inline_kernel
 def _jet_torque(jets_mask, jet_moments, jet_flow):
     """Moments (ft lbf) and propellant flow (slug/s) of the jets that are on."""
     mx = my = mz = 0.0
@@ -58,55 +58,60 @@ def _jet_torque(jets_mask, jet_moments, jet_flow):
 
 
 @inline_kernel
-def analog_attitude(y, c):
+def analog_attitude(y, c, s):
     """c (body -> NED) from the quaternion, and (alpha, beta, mu, u, v, w, cos alpha, sin alpha,
     cos beta, sin beta, cos gamma, sin gamma, cos sigma, sin sigma, cos mu, sin mu) at y,
     (u, v, w) being the body components of the unit relative velocity."""
-    dcm_from_quaternion(y[Y.Y_Q0], y[Y.Y_Q1], y[Y.Y_Q2], y[Y.Y_Q3], c)
-    gamma, sigma = y[Y.Y_GAMMA], y[Y.Y_SIGMA]
+    c00, c01, c02, c10, c11, c12, c20, c21, c22 = dcm_elements(y[Y.Y_Q0, s], y[Y.Y_Q1, s], y[Y.Y_Q2, s],
+                                                               y[Y.Y_Q3, s])
+    gamma, sigma = y[Y.Y_GAMMA, s], y[Y.Y_SIGMA, s]
+    c[0, 0, s], c[0, 1, s], c[0, 2, s] = c00, c01, c02
+    c[1, 0, s], c[1, 1, s], c[1, 2, s] = c10, c11, c12
+    c[2, 0, s], c[2, 1, s], c[2, 2, s] = c20, c21, c22
     cg, sg = math.cos(gamma), math.sin(gamma)
     cs, ss = math.cos(sigma), math.sin(sigma)
     # attitude.velocity_direction_ned
-    alpha, beta, mu, u_b, v_b, w_b, ca, sa, cb, sb, cm, sm = aero_angles_trig(c, cg * ss, cg * cs, -sg)
+    alpha, beta, mu, u_b, v_b, w_b, ca, sa, cb, sb, cm, sm = aero_angles_trig_of(
+        c00, c01, c02, c10, c11, c12, c20, c21, c22, cg * ss, cg * cs, -sg)
     return alpha, beta, mu, u_b, v_b, w_b, ca, sa, cb, sb, cg, sg, cs, ss, cm, sm
 
 
 @inline_kernel
-def analog_rates(y, w, f, inp, ap, jets_mask, jet_moments, jet_flow, c, att, dy, out):
+def analog_rates(y, w, f, inp, ap, jets_mask, jet_moments, jet_flow, c, att, dy, out, s):
     """dy/dt of the analog state but the control surfaces', with the trajectory words ``w`` and
     the function-generator outputs ``f`` held, at the attitude ``att`` (analog_attitude(y, c),
     which also filled c); ``out`` receives the angles, rates and sensor signals. Returns the
     normal load factor, the TRFCS's input besides y and w."""
-    p_rate, q_rate, r_rate = y[Y.Y_P], y[Y.Y_Q], y[Y.Y_R]
-    q0, q1, q2, q3 = y[Y.Y_Q0], y[Y.Y_Q1], y[Y.Y_Q2], y[Y.Y_Q3]
-    da, dr = y[Y.Y_DA], y[Y.Y_DR]
-    tdot_f_state, dtdot_f_state, tdot_s_state = y[Y.Y_TDOT_F], y[Y.Y_DTDOT_F], y[Y.Y_TDOT_S]
-    propellant = y[Y.Y_PROPELLANT]
+    p_rate, q_rate, r_rate = y[Y.Y_P, s], y[Y.Y_Q, s], y[Y.Y_R, s]
+    q0, q1, q2, q3 = y[Y.Y_Q0, s], y[Y.Y_Q1, s], y[Y.Y_Q2, s], y[Y.Y_Q3, s]
+    da, dr = y[Y.Y_DA, s], y[Y.Y_DR, s]
+    tdot_f_state, dtdot_f_state, tdot_s_state = y[Y.Y_TDOT_F, s], y[Y.Y_DTDOT_F, s], y[Y.Y_TDOT_S, s]
+    propellant = y[Y.Y_PROPELLANT, s]
     alpha, beta, mu, u_b, v_b, w_b, ca, sa, cb, sb, cg, sg, cs, ss, cm, sm = att
 
-    qbar = w[Y.W_QBAR_PSF]
-    v = w[Y.W_V_FPS]
-    mass = w[Y.W_MASS_SLUG]
-    gamma_dot = w[Y.W_GAMMADOT_GRAV]
-    sigma_dot = w[Y.W_SIGMADOT_GRAV]
-    wn_n, wn_e, wn_d = w[Y.W_WN_N], w[Y.W_WN_E], w[Y.W_WN_D]
-    ts, tsdot = w[Y.W_TS_R], w[Y.W_TSDOT_R_S]
-    f_cm, f_cl, f_cd, f_cy_beta = f[Y.F_CM], f[Y.F_CL], f[Y.F_CD], f[Y.F_CY_BETA]
-    f_cn_beta, f_cl_beta, f_cn_da, f_cl_da = f[Y.F_CN_BETA], f[Y.F_CL_BETA], f[Y.F_CN_DA], f[Y.F_CL_DA]
-    sensor_failed = inp[Y.I_SENSOR_FAIL] != 0.0
-    sensor_bias = inp[Y.I_TDOT_SENSOR_BIAS_R_S]
-    s, b, cbar = ap[A.AP_S_FT2], ap[A.AP_B_FT], ap[A.AP_C_FT]
-    ixx, iyy, izz = ap[A.AP_IXX], ap[A.AP_IYY], ap[A.AP_IZZ]
-    c00, c01, c02 = c[0, 0], c[0, 1], c[0, 2]
-    c10, c11, c12 = c[1, 0], c[1, 1], c[1, 2]
-    c20, c21, c22 = c[2, 0], c[2, 1], c[2, 2]
+    qbar = w[Y.W_QBAR_PSF, s]
+    v = w[Y.W_V_FPS, s]
+    mass = w[Y.W_MASS_SLUG, s]
+    gamma_dot = w[Y.W_GAMMADOT_GRAV, s]
+    sigma_dot = w[Y.W_SIGMADOT_GRAV, s]
+    wn_n, wn_e, wn_d = w[Y.W_WN_N, s], w[Y.W_WN_E, s], w[Y.W_WN_D, s]
+    ts, tsdot = w[Y.W_TS_R, s], w[Y.W_TSDOT_R_S, s]
+    f_cm, f_cl, f_cd, f_cy_beta = f[Y.F_CM, s], f[Y.F_CL, s], f[Y.F_CD, s], f[Y.F_CY_BETA, s]
+    f_cn_beta, f_cl_beta, f_cn_da, f_cl_da = f[Y.F_CN_BETA, s], f[Y.F_CL_BETA, s], f[Y.F_CN_DA, s], f[Y.F_CL_DA, s]
+    sensor_failed = inp[Y.I_SENSOR_FAIL, s] != 0.0
+    sensor_bias = inp[Y.I_TDOT_SENSOR_BIAS_R_S, s]
+    s_ft2, b, cbar = ap[A.AP_S_FT2, s], ap[A.AP_B_FT, s], ap[A.AP_C_FT, s]
+    ixx, iyy, izz = ap[A.AP_IXX, s], ap[A.AP_IYY, s], ap[A.AP_IZZ, s]
+    c00, c01, c02 = c[0, 0, s], c[0, 1, s], c[0, 2, s]
+    c10, c11, c12 = c[1, 0, s], c[1, 1, s], c[1, 2, s]
+    c20, c21, c22 = c[2, 0, s], c[2, 1, s], c[2, 2, s]
     mx, my, mz, flow = _jet_torque(jets_mask, jet_moments, jet_flow)
 
     # eqs. 45-47: no aerodynamic damping derivatives, as in the seed; the TRFCS supplies damping
-    qsb = qbar * s * b
-    roll_moment = qsb * (f_cl_beta * beta + ap[A.AP_CL_DR] * dr + f_cl_da * da)
-    pitch_moment = qbar * s * cbar * f_cm
-    yaw_moment = qsb * (f_cn_beta * beta + ap[A.AP_CN_DR] * dr + f_cn_da * da)
+    qsb = qbar * s_ft2 * b
+    roll_moment = qsb * (f_cl_beta * beta + ap[A.AP_CL_DR, s] * dr + f_cl_da * da)
+    pitch_moment = qbar * s_ft2 * cbar * f_cm
+    yaw_moment = qsb * (f_cn_beta * beta + ap[A.AP_CN_DR, s] * dr + f_cn_da * da)
     p_dot = -((izz - iyy) / ixx) * q_rate * r_rate + (roll_moment + mx) / ixx  # eq. 42
     q_dot = ((izz - ixx) / iyy) * r_rate * p_rate + (pitch_moment + my) / iyy  # eq. 43
     r_dot = -((iyy - ixx) / izz) * p_rate * q_rate + (yaw_moment + mz) / izz  # eq. 44
@@ -121,8 +126,8 @@ def analog_rates(y, w, f, inp, ap, jets_mask, jet_moments, jet_flow, c, att, dy,
     lift_acc = 0.0
     side_acc = 0.0
     if mass > 0.0:
-        lift_acc = qbar * s * f_cl / mass
-        side_acc = qbar * s * f_cy_beta * beta / mass
+        lift_acc = qbar * s_ft2 * f_cl / mass
+        side_acc = qbar * s_ft2 * f_cy_beta * beta / mass
     if v > 1.0:
         gamma_dot += (lift_acc * cm - side_acc * sm) / v
         sigma_dot -= (lift_acc * sm + side_acc * cm) / (v * max(1e-6, cg))
@@ -155,86 +160,86 @@ def analog_rates(y, w, f, inp, ap, jets_mask, jet_moments, jet_flow, c, att, dy,
     # the TRFCS's load-factor input
     nz_g = 0.0
     if mass > 0.0:
-        nz_g = qbar * s * (f_cl * ca + f_cd * sa) / (mass * ap[A.AP_G0_FPS2])
+        nz_g = qbar * s_ft2 * (f_cl * ca + f_cd * sa) / (mass * ap[A.AP_G0_FPS2, s])
 
-    dy[Y.Y_P] = p_dot
-    dy[Y.Y_Q] = q_dot
-    dy[Y.Y_R] = r_dot
-    dy[Y.Y_Q0] = 0.5 * (-q1 * pr - q2 * qr - q3 * rr)
-    dy[Y.Y_Q1] = 0.5 * (q0 * pr + q2 * rr - q3 * qr)
-    dy[Y.Y_Q2] = 0.5 * (q0 * qr + q3 * pr - q1 * rr)
-    dy[Y.Y_Q3] = 0.5 * (q0 * rr + q1 * qr - q2 * pr)
-    dy[Y.Y_GAMMA] = gamma_dot
-    dy[Y.Y_SIGMA] = sigma_dot
-    dy[Y.Y_TDOT_F] = (tdot - tdot_f_state) / ap[A.AP_TAU_TDOT_S]
-    dy[Y.Y_DTDOT_F] = (dtdot - dtdot_f_state) / ap[A.AP_TAU_DTDOT_S]
-    dy[Y.Y_PROPELLANT] = -flow if propellant > 0.0 else 0.0
-    dy[Y.Y_TDOT_S] = (tdot_traj - tdot_s_state) / ap[A.AP_TAU_TDOT_SLOW_S]
+    dy[Y.Y_P, s] = p_dot
+    dy[Y.Y_Q, s] = q_dot
+    dy[Y.Y_R, s] = r_dot
+    dy[Y.Y_Q0, s] = 0.5 * (-q1 * pr - q2 * qr - q3 * rr)
+    dy[Y.Y_Q1, s] = 0.5 * (q0 * pr + q2 * rr - q3 * qr)
+    dy[Y.Y_Q2, s] = 0.5 * (q0 * qr + q3 * pr - q1 * rr)
+    dy[Y.Y_Q3, s] = 0.5 * (q0 * rr + q1 * qr - q2 * pr)
+    dy[Y.Y_GAMMA, s] = gamma_dot
+    dy[Y.Y_SIGMA, s] = sigma_dot
+    dy[Y.Y_TDOT_F, s] = (tdot - tdot_f_state) / ap[A.AP_TAU_TDOT_S, s]
+    dy[Y.Y_DTDOT_F, s] = (dtdot - dtdot_f_state) / ap[A.AP_TAU_DTDOT_S, s]
+    dy[Y.Y_PROPELLANT, s] = -flow if propellant > 0.0 else 0.0
+    dy[Y.Y_TDOT_S, s] = (tdot_traj - tdot_s_state) / ap[A.AP_TAU_TDOT_SLOW_S, s]
 
-    out[Y.O_ALPHA] = alpha
-    out[Y.O_BETA] = beta
-    out[Y.O_MU] = mu
-    out[Y.O_ALPHA_DOT] = alpha_dot
-    out[Y.O_BETA_DOT] = beta_dot
-    out[Y.O_MU_DOT] = mu_dot
-    out[Y.O_TDOT_R_S] = tdot
-    out[Y.O_DTDOT_R_S] = dtdot
-    out[Y.O_JETS] = jets_mask
-    out[Y.O_NZ_G] = nz_g
+    out[Y.O_ALPHA, s] = alpha
+    out[Y.O_BETA, s] = beta
+    out[Y.O_MU, s] = mu
+    out[Y.O_ALPHA_DOT, s] = alpha_dot
+    out[Y.O_BETA_DOT, s] = beta_dot
+    out[Y.O_MU_DOT, s] = mu_dot
+    out[Y.O_TDOT_R_S, s] = tdot
+    out[Y.O_DTDOT_R_S, s] = dtdot
+    out[Y.O_JETS, s] = jets_mask
+    out[Y.O_NZ_G, s] = nz_g
     return nz_g
 
 
 @inline_kernel
-def analog_controls(y, inp, ap, trim_alpha_deg, trim_de_deg, mu, alpha_cmd, mu_wanted, dy, out):
+def analog_controls(y, inp, ap, trim_alpha_deg, trim_de_deg, mu, alpha_cmd, mu_wanted, dy, out, s):
     """The control surfaces: delta_E = f1(alpha_cmd) (the trim table), the bank command's rate
     limiter, eqs. 57-58 for delta_a and delta_r, and the rate-limited actuators, for the TRFCS's
     alpha_cmd and mu_c (eqs. 56, 59)."""
-    de, da, dr = y[Y.Y_DE], y[Y.Y_DA], y[Y.Y_DR]
-    mu_c = y[Y.Y_MU_CMD]
-    elevator_stuck = inp[Y.I_ELEVATOR_STUCK] != 0.0
+    de, da, dr = y[Y.Y_DE, s], y[Y.Y_DA, s], y[Y.Y_DR, s]
+    mu_c = y[Y.Y_MU_CMD, s]
+    elevator_stuck = inp[Y.I_ELEVATOR_STUCK, s] != 0.0
     de_cmd = math.radians(fg1(math.degrees(alpha_cmd), trim_alpha_deg, trim_de_deg))
     # the roll loop follows a rate-limited bank command: rolling fast about the body axis at high
     # alpha throws the pitch axis about through the (Iz - Ix) R P coupling of eq. 43
-    mu_c_dot = clamp((mu_wanted - mu_c) / ap[A.AP_MU_CMD_TAU_S], -ap[A.AP_MU_RATE_MAX], ap[A.AP_MU_RATE_MAX])
-    da_cmd, dr_cmd = lateral_commands(y, mu, mu_c, ap)
-    tau = ap[A.AP_ACTUATOR_TAU_S]
+    mu_c_dot = clamp((mu_wanted - mu_c) / ap[A.AP_MU_CMD_TAU_S, s], -ap[A.AP_MU_RATE_MAX, s], ap[A.AP_MU_RATE_MAX, s])
+    da_cmd, dr_cmd = lateral_commands(y, mu, mu_c, ap, s)
+    tau = ap[A.AP_ACTUATOR_TAU_S, s]
     de_dot = 0.0
     if not elevator_stuck:
-        de_dot = _actuator_rate(de, de_cmd, ap[A.AP_DE_MIN], ap[A.AP_DE_MAX], ap[A.AP_DE_RATE], tau)
-    da_dot = _actuator_rate(da, da_cmd, -ap[A.AP_DA_MAX], ap[A.AP_DA_MAX], ap[A.AP_DA_RATE], tau)
-    dr_dot = _actuator_rate(dr, dr_cmd, -ap[A.AP_DR_MAX], ap[A.AP_DR_MAX], ap[A.AP_DR_RATE], tau)
-    dy[Y.Y_DE] = de_dot
-    dy[Y.Y_DA] = da_dot
-    dy[Y.Y_DR] = dr_dot
-    dy[Y.Y_MU_CMD] = mu_c_dot
-    out[Y.O_ALPHA_CMD] = alpha_cmd
-    out[Y.O_MU_CMD] = mu_c
-    out[Y.O_DE_CMD] = de_cmd
-    out[Y.O_DA_CMD] = da_cmd
-    out[Y.O_DR_CMD] = dr_cmd
+        de_dot = _actuator_rate(de, de_cmd, ap[A.AP_DE_MIN, s], ap[A.AP_DE_MAX, s], ap[A.AP_DE_RATE, s], tau)
+    da_dot = _actuator_rate(da, da_cmd, -ap[A.AP_DA_MAX, s], ap[A.AP_DA_MAX, s], ap[A.AP_DA_RATE, s], tau)
+    dr_dot = _actuator_rate(dr, dr_cmd, -ap[A.AP_DR_MAX, s], ap[A.AP_DR_MAX, s], ap[A.AP_DR_RATE, s], tau)
+    dy[Y.Y_DE, s] = de_dot
+    dy[Y.Y_DA, s] = da_dot
+    dy[Y.Y_DR, s] = dr_dot
+    dy[Y.Y_MU_CMD, s] = mu_c_dot
+    out[Y.O_ALPHA_CMD, s] = alpha_cmd
+    out[Y.O_MU_CMD, s] = mu_c
+    out[Y.O_DE_CMD, s] = de_cmd
+    out[Y.O_DA_CMD, s] = da_cmd
+    out[Y.O_DR_CMD, s] = dr_cmd
 
 
 @kernel
-def analog_outputs(c, out):
+def analog_outputs(c, out, s):
     """The outputs only telemetry reads: the Euler angles of the attitude c."""
-    theta, phi, psi = euler_from_dcm(c)
-    out[Y.O_THETA] = theta
-    out[Y.O_PHI] = phi
-    out[Y.O_PSI] = psi
+    theta, phi, psi = euler_from_dcm(c[:, :, s])
+    out[Y.O_THETA, s] = theta
+    out[Y.O_PHI, s] = phi
+    out[Y.O_PSI, s] = psi
 
 
 @kernel
 def analog_derivatives(y, w, f, inp, ap, sched, trim_alpha_deg, trim_de_deg, jets_mask, jet_moments,
-                       jet_flow, c, dy, out):
+                       jet_flow, c, dy, out, s):
     """dy/dt of the analog state with the trajectory words ``w`` and the function-generator
     outputs ``f`` held; ``out`` receives the angles, rates, commands and sensor signals."""
     # sim_core.machine_kernel.run_machine repeats this sequence (without the Euler angles, and
     # with the velocity schedules evaluated once a frame) in its loop, where the parts inline
-    att = analog_attitude(y, c)
-    nz_g = analog_rates(y, w, f, inp, ap, jets_mask, jet_moments, jet_flow, c, att, dy, out)
-    sv = np.empty(N_SV)
-    schedule_values(w, ap, sched, sv)
-    alpha_cmd, excess = pitch_command(y, w, inp, ap, sv, nz_g)  # eq. 56
-    mu_wanted = bank_command(y, w, inp, ap, excess)  # eq. 59
-    analog_controls(y, inp, ap, trim_alpha_deg, trim_de_deg, att[2], alpha_cmd, mu_wanted, dy, out)
-    analog_outputs(c, out)
+    att = analog_attitude(y, c, s)
+    nz_g = analog_rates(y, w, f, inp, ap, jets_mask, jet_moments, jet_flow, c, att, dy, out, s)
+    sv = np.empty((N_SV, y.shape[1]))
+    schedule_values(w, ap, sched, sv, s)
+    alpha_cmd, excess = pitch_command(y, w, inp, ap, sv, nz_g, s)  # eq. 56
+    mu_wanted = bank_command(y, w, inp, ap, excess, s)  # eq. 59
+    analog_controls(y, inp, ap, trim_alpha_deg, trim_de_deg, att[2], alpha_cmd, mu_wanted, dy, out, s)
+    analog_outputs(c, out, s)

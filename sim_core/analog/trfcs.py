@@ -43,46 +43,46 @@ def clamp(x, lo, hi):
 
 
 @kernel
-def guidance_error(error_ft, inp, frozen_index):
+def guidance_error(error_ft, inp, frozen_index, s):
     """The guidance error the TRFCS sees: as computed, frozen, or hard-over (instructor failure)."""
-    failure = int(inp[Y.I_GUIDANCE_FAIL])
+    failure = int(inp[Y.I_GUIDANCE_FAIL, s])
     if failure == Y.GUIDANCE_FROZEN:
-        return inp[frozen_index]
+        return inp[frozen_index, s]
     if failure == Y.GUIDANCE_WILD:
         return 1.0e12  # clamped by the authority limits downstream
     return error_ft
 
 
 @kernel
-def schedule_values(w, ap, sched, sv):
+def schedule_values(w, ap, sched, sv, s):
     """The pitch law's velocity schedules at the trajectory words' V (held over a digital frame,
     so the machine evaluates them once a frame, not at every analog step)."""
-    v = w[Y.W_V_FPS]
-    sv[SV_ALPHA_REF] = math.radians(fg1(v, sched[0], sched[1]))
-    sv[SV_ALPHA_MIN] = math.radians(fg1(v, sched[0], sched[2]))
-    sv[SV_ALPHA_MAX] = math.radians(fg1(v, sched[0], sched[3]))
-    sv[SV_SLOW_SCALE] = fg1(v, sched[0], sched[4])
-    sv[SV_GUIDANCE_SCALE] = fg1(v, sched[0], sched[5])
-    sv[SV_GLIDE_RATE] = equilibrium_glide_rate_per_s(v, ap[A.AP_LD_REF], ap[A.AP_VC_FPS], ap[A.AP_G0_FPS2])
+    v = w[Y.W_V_FPS, s]
+    sv[SV_ALPHA_REF, s] = math.radians(fg1(v, sched[0], sched[1]))
+    sv[SV_ALPHA_MIN, s] = math.radians(fg1(v, sched[0], sched[2]))
+    sv[SV_ALPHA_MAX, s] = math.radians(fg1(v, sched[0], sched[3]))
+    sv[SV_SLOW_SCALE, s] = fg1(v, sched[0], sched[4])
+    sv[SV_GUIDANCE_SCALE, s] = fg1(v, sched[0], sched[5])
+    sv[SV_GLIDE_RATE, s] = equilibrium_glide_rate_per_s(v, ap[A.AP_LD_REF, s], ap[A.AP_VC_FPS, s], ap[A.AP_G0_FPS2, s])
 
 
 @inline_kernel
-def pitch_command(y, w, inp, ap, sv, nz_g):
+def pitch_command(y, w, inp, ap, sv, nz_g, s):
     """(alpha_cmd rad, heating above the unbiased reference R/s) of the pitch channel; ``sv`` from
     ``schedule_values`` for the current words."""
     # every array is read before the first branch or return: numba then prunes the reference
     # counting of the arguments (two atomic operations per array and call, every analog step)
-    alpha_ref, alpha_min, alpha_max = sv[SV_ALPHA_REF], sv[SV_ALPHA_MIN], sv[SV_ALPHA_MAX]
-    slow_scale, guidance_scale, glide_rate = sv[SV_SLOW_SCALE], sv[SV_GUIDANCE_SCALE], sv[SV_GLIDE_RATE]
-    mode = int(inp[Y.I_CONTROL_MODE])
-    fixed_alpha, manual_bias = inp[Y.I_FIXED_ALPHA], inp[Y.I_TDOT_CMD_R_S]
-    dr_error = guidance_error(w[Y.W_DR_ERR_FT], inp, Y.I_FROZEN_DR_FT)
-    ts, qbar = w[Y.W_TS_R], w[Y.W_QBAR_PSF]
-    tdot_f, tdot_s, q = y[Y.Y_TDOT_F], y[Y.Y_TDOT_S], y[Y.Y_Q]
-    k_dr, bias_max, ts_limit = ap[A.AP_K_DR], ap[A.AP_TDOT_BIAS_MAX], ap[A.AP_TS_GUIDANCE_LIMIT_R]
-    k_fast, k_slow, k_q = ap[A.AP_K_ALPHA_TDOT], ap[A.AP_K_ALPHA_TDOT_SLOW], ap[A.AP_K_ALPHA_Q]
-    qbar_limit, k_qbar = ap[A.AP_QBAR_LIMIT_PSF], ap[A.AP_K_QBAR]
-    nz_limit, k_nz = ap[A.AP_NZ_LIMIT_G], ap[A.AP_K_NZ]
+    alpha_ref, alpha_min, alpha_max = sv[SV_ALPHA_REF, s], sv[SV_ALPHA_MIN, s], sv[SV_ALPHA_MAX, s]
+    slow_scale, guidance_scale, glide_rate = sv[SV_SLOW_SCALE, s], sv[SV_GUIDANCE_SCALE, s], sv[SV_GLIDE_RATE, s]
+    mode = int(inp[Y.I_CONTROL_MODE, s])
+    fixed_alpha, manual_bias = inp[Y.I_FIXED_ALPHA, s], inp[Y.I_TDOT_CMD_R_S, s]
+    dr_error = guidance_error(w[Y.W_DR_ERR_FT, s], inp, Y.I_FROZEN_DR_FT, s)
+    ts, qbar = w[Y.W_TS_R, s], w[Y.W_QBAR_PSF, s]
+    tdot_f, tdot_s, q = y[Y.Y_TDOT_F, s], y[Y.Y_TDOT_S, s], y[Y.Y_Q, s]
+    k_dr, bias_max, ts_limit = ap[A.AP_K_DR, s], ap[A.AP_TDOT_BIAS_MAX, s], ap[A.AP_TS_GUIDANCE_LIMIT_R, s]
+    k_fast, k_slow, k_q = ap[A.AP_K_ALPHA_TDOT, s], ap[A.AP_K_ALPHA_TDOT_SLOW, s], ap[A.AP_K_ALPHA_Q, s]
+    qbar_limit, k_qbar = ap[A.AP_QBAR_LIMIT_PSF, s], ap[A.AP_K_QBAR, s]
+    nz_limit, k_nz = ap[A.AP_NZ_LIMIT_G, s], ap[A.AP_K_NZ, s]
     if mode == Y.CONTROL_FIXED:
         return fixed_alpha, 0.0
     tdot_ref = ts * glide_rate
@@ -112,12 +112,12 @@ def pitch_command(y, w, inp, ap, sv, nz_g):
 
 
 @inline_kernel
-def bank_command(y, w, inp, ap, tdot_cmd_excess):
+def bank_command(y, w, inp, ap, tdot_cmd_excess, s):
     """mu_c (rad): f3 keeps the guidance's (or pilot's) bank inside a heating-dependent authority."""
-    mode = int(inp[Y.I_CONTROL_MODE])  # arrays read before the first branch, as in pitch_command
-    fixed_bank, bank_trim = inp[Y.I_FIXED_BANK], inp[Y.I_BANK_TRIM]
-    cr_error = guidance_error(w[Y.W_CR_ERR_FT], inp, Y.I_FROZEN_CR_FT)
-    mu_max, k_mu, mu_min_limit, k_cr = ap[A.AP_MU_MAX], ap[A.AP_K_MU_TDOT], ap[A.AP_MU_MIN_LIMIT], ap[A.AP_K_CR]
+    mode = int(inp[Y.I_CONTROL_MODE, s])  # arrays read before the first branch, as in pitch_command
+    fixed_bank, bank_trim = inp[Y.I_FIXED_BANK, s], inp[Y.I_BANK_TRIM, s]
+    cr_error = guidance_error(w[Y.W_CR_ERR_FT, s], inp, Y.I_FROZEN_CR_FT, s)
+    mu_max, k_mu, mu_min_limit, k_cr = ap[A.AP_MU_MAX, s], ap[A.AP_K_MU_TDOT, s], ap[A.AP_MU_MIN_LIMIT, s], ap[A.AP_K_CR, s]
     if mode == Y.CONTROL_FIXED:
         return fixed_bank
     limit = mu_max - k_mu * max(0.0, tdot_cmd_excess)
@@ -130,8 +130,8 @@ def bank_command(y, w, inp, ap, tdot_cmd_excess):
 
 
 @kernel
-def lateral_commands(y, mu, mu_c, ap):
+def lateral_commands(y, mu, mu_c, ap, s):
     """Eqs. 57-58 with the actuators' present positions closing the aileron-rudder cross-feeds."""
-    delta_a = ap[A.AP_K1] * (mu - mu_c) + ap[A.AP_K2] * y[Y.Y_P] + ap[A.AP_K3] * y[Y.Y_DR]
-    delta_r = ap[A.AP_K_DTDOT] * y[Y.Y_DTDOT_F] + ap[A.AP_K4] * y[Y.Y_DA]
+    delta_a = ap[A.AP_K1, s] * (mu - mu_c) + ap[A.AP_K2, s] * y[Y.Y_P, s] + ap[A.AP_K3, s] * y[Y.Y_DR, s]
+    delta_r = ap[A.AP_K_DTDOT, s] * y[Y.Y_DTDOT_F, s] + ap[A.AP_K4, s] * y[Y.Y_DA, s]
     return delta_a, delta_r
