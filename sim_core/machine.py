@@ -64,6 +64,7 @@ def load_trfcs(name="trfcs"):
             A.AP_TAU_TDOT_S: pitch["tdot_filter_tau_s"],
             A.AP_K_ALPHA_TDOT_SLOW: d(pitch["k_alpha_tdot_slow_deg_per_R_s"]),
             A.AP_TAU_TDOT_SLOW_S: pitch["tdot_slow_filter_tau_s"],
+            A.AP_TAU_TDOT_LEAD_S: pitch.get("skip_lead_filter_tau_s", 1.0),
             A.AP_K_ALPHA_Q: pitch.get("k_alpha_q_deg_per_dps", 0.0),
             A.AP_LD_REF: pitch["ld_ref"],
             A.AP_VC_FPS: pitch["vc_fps"],
@@ -96,8 +97,9 @@ def load_trfcs(name="trfcs"):
         pwm_s = doc["jets"]["pwm_period_s"]
         gain_scale = sched.get("slow_gain_scale", [1.0] * len(sched["v_fps"]))
         guidance_scale = sched.get("guidance_gain_scale", [1.0] * len(sched["v_fps"]))
+        skip_lead = sched.get("skip_lead_s", [0.0] * len(sched["v_fps"]))
         table = np.array([sched["v_fps"], sched["alpha_ref"], sched["alpha_min"], sched["alpha_max"], gain_scale,
-                          guidance_scale], dtype=float)
+                          guidance_scale, skip_lead], dtype=float)
     except KeyError as exc:
         raise ValueError(f"{path.name}: missing key {exc}") from None
     if table.shape[1] < 2 or table.shape[1] > 16 or np.any(np.diff(table[0]) <= 0):

@@ -86,6 +86,7 @@ def analog_rates(y, w, f, inp, ap, jets_mask, jet_moments, jet_flow, c, att, dy,
     q0, q1, q2, q3 = y[Y.Y_Q0, s], y[Y.Y_Q1, s], y[Y.Y_Q2, s], y[Y.Y_Q3, s]
     da, dr = y[Y.Y_DA, s], y[Y.Y_DR, s]
     tdot_f_state, dtdot_f_state, tdot_s_state = y[Y.Y_TDOT_F, s], y[Y.Y_DTDOT_F, s], y[Y.Y_TDOT_S, s]
+    tdot_lead_state = y[Y.Y_TDOT_LEAD, s]
     propellant = y[Y.Y_PROPELLANT, s]
     alpha, beta, mu, u_b, v_b, w_b, ca, sa, cb, sb, cg, sg, cs, ss, cm, sm = att
 
@@ -175,6 +176,7 @@ def analog_rates(y, w, f, inp, ap, jets_mask, jet_moments, jet_flow, c, att, dy,
     dy[Y.Y_DTDOT_F, s] = (dtdot - dtdot_f_state) / ap[A.AP_TAU_DTDOT_S, s]
     dy[Y.Y_PROPELLANT, s] = -flow if propellant > 0.0 else 0.0
     dy[Y.Y_TDOT_S, s] = (tdot_traj - tdot_s_state) / ap[A.AP_TAU_TDOT_SLOW_S, s]
+    dy[Y.Y_TDOT_LEAD, s] = (tdot_traj - tdot_lead_state) / ap[A.AP_TAU_TDOT_LEAD_S, s]
 
     out[Y.O_ALPHA, s] = alpha
     out[Y.O_BETA, s] = beta

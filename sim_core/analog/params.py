@@ -55,4 +55,5 @@ AP_TS_GUIDANCE_LIMIT_R = 47  # above this stagnation temperature no bias may ask
 AP_MU_RATE_MAX = 48  # rad/s: the bank command's rate limit
 AP_MU_CMD_TAU_S = 49  # its first-order lag
 AP_JET_PITCH_QBAR_MAX_PSF = 50  # the pitch jets work below this dynamic pressure
-N_AP = 51
+AP_TAU_TDOT_LEAD_S = 51  # the skip-path lead's short filter
+N_AP = 52

@@ -21,7 +21,8 @@ Y_DTDOT_F = 13  # differential temperature rate after its filter, R/s
 Y_PROPELLANT = 14  # reaction-control propellant left, slug
 Y_TDOT_S = 15  # the same temperature rate through a slow filter: the phugoid path of the pitch law
 Y_MU_CMD = 16  # the bank command after its rate limiter (a fast roll at high alpha couples into pitch)
-N_Y = 17
+Y_TDOT_LEAD = 17  # the trajectory's temperature rate through a short filter: the skip path's lead
+N_Y = 18
 
 # --- trajectory words: digital -> analog every T1, held between ---
 W_V_FPS = 0

@@ -24,7 +24,8 @@ SV_ALPHA_MAX = 2
 SV_SLOW_SCALE = 3
 SV_GUIDANCE_SCALE = 4
 SV_GLIDE_RATE = 5
-N_SV = 6
+SV_SKIP_LEAD = 6
+N_SV = 7
 
 
 @kernel
@@ -63,6 +64,7 @@ def schedule_values(w, ap, sched, sv, s):
     sv[SV_ALPHA_MAX, s] = math.radians(fg1(v, sched[0], sched[3]))
     sv[SV_SLOW_SCALE, s] = fg1(v, sched[0], sched[4])
     sv[SV_GUIDANCE_SCALE, s] = fg1(v, sched[0], sched[5])
+    sv[SV_SKIP_LEAD, s] = fg1(v, sched[0], sched[6])
     sv[SV_GLIDE_RATE, s] = equilibrium_glide_rate_per_s(v, ap[A.AP_LD_REF, s], ap[A.AP_VC_FPS, s], ap[A.AP_G0_FPS2, s])
 
 
@@ -79,6 +81,7 @@ def pitch_command(y, w, inp, ap, sv, nz_g, s):
     dr_error = guidance_error(w[Y.W_DR_ERR_FT, s], inp, Y.I_FROZEN_DR_FT, s)
     ts, qbar = w[Y.W_TS_R, s], w[Y.W_QBAR_PSF, s]
     tdot_f, tdot_s, q = y[Y.Y_TDOT_F, s], y[Y.Y_TDOT_S, s], y[Y.Y_Q, s]
+    lead_s, tdot_lead, tau_slow = sv[SV_SKIP_LEAD, s], y[Y.Y_TDOT_LEAD, s], ap[A.AP_TAU_TDOT_SLOW_S, s]
     k_dr, bias_max, ts_limit = ap[A.AP_K_DR, s], ap[A.AP_TDOT_BIAS_MAX, s], ap[A.AP_TS_GUIDANCE_LIMIT_R, s]
     k_fast, k_slow, k_q = ap[A.AP_K_ALPHA_TDOT, s], ap[A.AP_K_ALPHA_TDOT_SLOW, s], ap[A.AP_K_ALPHA_Q, s]
     qbar_limit, k_qbar = ap[A.AP_QBAR_LIMIT_PSF, s], ap[A.AP_K_QBAR, s]
@@ -96,7 +99,10 @@ def pitch_command(y, w, inp, ap, sv, nz_g, s):
         # near the temperature limit the guidance (or the pilot) may slow the heating, not hasten
         # it: the allowance fades over the 100 R below the limit, so alpha sees no step
         bias *= clamp((ts_limit - ts) / 100.0, 0.0, 1.0)
-    excess = tdot_s - (tdot_ref + bias)
+    # the skip path's lead (scheduled in V: the first pull-out only): the slow filter's rate of
+    # change, estimated from a short filter of the same signal, undoes part of its 15 s lag, so
+    # alpha comes off the ceiling as the pull-out nears, not after the climb has begun
+    excess = tdot_s + lead_s * (tdot_lead - tdot_s) / tau_slow - (tdot_ref + bias)
     # two paths from the one sensor: the band-passed rate carries alpha-dot (eq. 53) and damps the
     # short period; the slowly filtered rate follows the sink rate and damps the skip
     alpha_cmd = alpha_ref + k_fast * (tdot_f - tdot_s) + k_slow * slow_scale * excess - k_q * q
