@@ -18,7 +18,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from sim_core import variables as C  # noqa: E402
+from sim_core.studies.entry_claims import rise_after_first_pullout_ft  # noqa: E402
 from sim_core.batch import run_batch  # noqa: E402
 from sim_core.scenario import resolve_scenario_path, scenario_from_dict  # noqa: E402
 
@@ -27,6 +27,9 @@ VARIANTS = {
     "short-period gain 0.2 (before the Monte Carlo)": {"k_alpha_tdot_deg_per_R_s": "0.2"},
     "short-period gain 0.4": {"k_alpha_tdot_deg_per_R_s": "0.4"},
     "no skip path (k_ph = 0)": {"k_alpha_tdot_slow_deg_per_R_s": "0.0"},
+    "no skip-path lead (issue 11)": {"skip_lead_s": "[0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]"},
+    "skip-path lead 4 s": {"skip_lead_s": "[0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 4.0, 4.0]"},
+    "pitch jets only below 10 psf (before issue 11)": {"pitch_qbar_max_psf": "10.0"},
     "skip path filter 3 s": {"tdot_slow_filter_tau_s": "3.0"},
     "skip gain not cut at low V": {"slow_gain_scale": "[1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0]"},
     "alpha floor 28 deg": {"alpha_min": "[10.0, 10.0, 14.0, 18.0, 22.0, 25.0, 28.0, 28.0, 28.0, 28.0]"},
@@ -42,12 +45,6 @@ VARIANTS = {
 
 CASES = (("nominal", None), ("steep", ("initial", "flight_path_deg", -1.5)), ("wild", "wild"),
          ("drag+12%", ("dispersion", "cd_scale", 1.12)))
-
-
-def rise_ft(rows):
-    h = rows[:, C.CH_H_FT]
-    i = next((i for i in range(1, len(h) - 1) if h[i] <= h[i - 1] and h[i] < h[i + 1]), len(h) - 1)
-    return float(h[i:].max() - h[i])
 
 
 def main():
@@ -73,7 +70,7 @@ def main():
                     doc.setdefault(mod[0], {})[mod[1]] = mod[2]
                 result = run_batch(scenario_from_dict(doc))
                 s = result.summary
-                cells = (label, case, f"{rise_ft(result.rows):.0f}", f"{s['peaks']['Ts_R']['value']:.0f}",
+                cells = (label, case, f"{rise_after_first_pullout_ft(result.rows):.0f}", f"{s['peaks']['Ts_R']['value']:.0f}",
                          f"{s['peaks']['qbar_psf']['value']:.0f}", f"{s['peaks']['nz_g']['value']:.2f}",
                          f"{s['final']['rtg_nm']:.1f}", "" if s["end_reason"] == "end_of_entry_velocity" else s["end_reason"])
                 if markdown:

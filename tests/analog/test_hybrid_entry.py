@@ -12,17 +12,11 @@ import pytest
 from sim_core import variables as C
 from sim_core.batch import run_batch
 from sim_core.scenario import resolve_scenario_path, scenario_from_dict
+from sim_core.studies.entry_claims import rise_after_first_pullout_ft
 
 
 def _doc(name):
     return tomllib.loads(resolve_scenario_path(name).read_text())
-
-
-def rise_after_first_pullout_ft(rows):
-    """Largest altitude gain after the first minimum of altitude (the first pull-out)."""
-    h = rows[:, C.CH_H_FT]
-    first_min = next(i for i in range(1, len(h) - 1) if h[i] <= h[i - 1] and h[i] < h[i + 1])
-    return float(np.max(h[first_min:]) - h[first_min])
 
 
 @pytest.fixture(scope="module")
