@@ -426,6 +426,20 @@ def _sampler(spec, n_done):
     return optuna.samplers.TPESampler(seed=seed, n_startup_trials=min(8, max(2, spec.trials // 3)))
 
 
+def design_values(spec):
+    """The parameters' values in the design file (0 for a whole-list offset), or None if one
+    lies outside its bounds."""
+    law = tomllib.loads(spec.trfcs_text)
+    out = {}
+    for p in spec.parameters:
+        current = _lookup(law, p.path)
+        value = 0.0 if p.index == "+" else float(current if p.index is None else current[p.index])
+        if not p.low <= value <= p.high:
+            return None
+        out[p.key] = value
+    return out
+
+
 def _docs_for(spec, law_path):
     docs = []
     for d in spec.case_docs:
@@ -531,6 +545,11 @@ def run_study(spec: OptimizeSpec, out_dir, *, workers=None, scheduler=None, seri
             from tqdm import tqdm
             bar = tqdm(total=budget, initial=min(len(complete), budget), desc=spec.name, unit="trial")
         ran = 0
+        start = design_values(spec)
+        if not complete and start is not None and not study.get_trials(deepcopy=False):
+            # trial 0 is the current design itself (when it lies inside the bounds): the study
+            # starts from what flies today, and the best it reports is never worse than that
+            study.enqueue_trial(start)
         while len(complete) < budget:
             index = len(complete)
             study.sampler = _sampler(spec, index)

@@ -142,5 +142,13 @@ def test_same_seed_same_trials_and_a_resumed_study_continues_as_an_uninterrupted
         excess = max(0.0, float(r["max.alpha_max_deg"]) - 58.5) / 58.5
         assert float(r["value"]) == pytest.approx(float(r["objective"]) + 1000.0 * excess)
         assert int(r["feasible"]) == (excess == 0.0)
+    # trial 0 is the design itself: its cases are the baseline's
+    design = tomllib.loads((ROOT / "assets" / "trfcs.toml").read_text())
+    assert float(ta[0]["pitch.k_alpha_tdot_deg_per_R_s"]) == design["pitch"]["k_alpha_tdot_deg_per_R_s"]
+    assert float(ta[0]["pitch.schedule.alpha_max[+]"]) == 0.0
+    with open(a / "cases.csv", newline="") as fh:
+        cases = list(csv.DictReader(fh))
+    assert ([r["peak_Ts_R"] for r in cases if r["trial"] == "0"]
+            == [r["peak_Ts_R"] for r in cases if r["trial"] == "baseline"])
     assert run_sim.main(["report", str(a)]) == 0
     assert (a / "convergence.png").stat().st_size > 0 and "best trial" in (a / "report.md").read_text()
