@@ -43,10 +43,13 @@ def test_1965_machine_flies_the_same_entry(runs):
 def test_howe_compensation_brings_the_1965_machine_closer_to_ideal(runs):
     plain = {ch: _max_diff(runs["1965"], runs["ideal"], ch) for ch in ("h_ft", "alpha_deg", "v_fps")}
     howe = {ch: _max_diff(runs["1965+howe"], runs["ideal"], ch) for ch in ("h_ft", "alpha_deg", "v_fps")}
-    # measured: alpha 16.6 -> 3.1 deg, altitude 934 -> 474 ft; asserted with
-    # room for the machine's noise-free but tuning-sensitive figures: at least a factor 2 in alpha
-    assert howe["alpha_deg"] < 0.5 * plain["alpha_deg"], (plain, howe)
-    assert howe["h_ft"] < plain["h_ft"] and howe["v_fps"] < plain["v_fps"], (plain, howe)
+    # measured with the issue-11 design: altitude 291 -> 115 ft, speed 17.2 -> 3.9 ft/s, asserted as
+    # at least a factor 2. Alpha: 1.1 and 1.8 deg. Before issue 11 the entry's alpha rang down to
+    # -13 deg after the pull-out, and the 1 s held attitude shifted that ringing by 16.6 deg
+    # (Howe: 3.1). The skip-path lead and the pitch jets to 40 psf took the ringing away, so no
+    # large alpha error is left for the compensation to remove: both are held under 2 deg.
+    assert howe["h_ft"] < 0.5 * plain["h_ft"] and howe["v_fps"] < 0.5 * plain["v_fps"], (plain, howe)
+    assert howe["alpha_deg"] < 2.0 and plain["alpha_deg"] < 2.0, (plain, howe)
 
 
 def _fly_step(step_s):
@@ -59,10 +62,12 @@ def test_a_1_ms_analog_step_flies_the_entry_of_the_default_step():
     # 1 ms does not divide the function generator's 2 SM8 (3.9 ms): each sample is taken at the
     # first analog step on or after its instant, up to 1 ms late. The entry must differ from the
     # default step's (1/1280 s) by no more than the integration error does: halving the default
-    # step moves it by 45 ft, 0.73 R, 0.82 deg of alpha (measured); the 1 ms step by 38 ft,
-    # 0.70 R, 1.23 deg. Bound: twice the half-step change, and the absolute figures it implies.
+    # step moved it by 45 ft, 0.73 R, 0.82 deg of alpha before issue 11; with the skip-path lead
+    # (a 0.3 s filter inside the skip loop) the half step moves the altitude by 117 ft and the 1 ms
+    # step by 118 ft, and the speed by 6.1 and 6.0 ft/s. Bound: twice the half-step change, and
+    # absolute figures of that size.
     default, one_ms, half = _fly_step(1.0 / 1280.0), _fly_step(0.001), _fly_step(1.0 / 2560.0)
-    for channel, bound in (("h_ft", 100.0), ("Ts_R", 2.0), ("alpha_deg", 2.0), ("v_fps", 6.0)):
+    for channel, bound in (("h_ft", 250.0), ("Ts_R", 2.0), ("alpha_deg", 2.0), ("v_fps", 12.0)):
         step_error = _max_diff(half, default, channel)
         change = _max_diff(one_ms, default, channel)
         assert change < max(2.0 * step_error, 1e-9) and change < bound, (channel, change, step_error)
