@@ -69,9 +69,10 @@ def load_trfcs(name="trfcs"):
         raise ValueError("\n".join(f"control-law file {path.name}: {line}" for line in errors))
     values = analog_parameters(law)
     sched = law.pitch.schedule
-    ones = [1.0] * len(sched.v_fps)
+    ones, zeros = [1.0] * len(sched.v_fps), [0.0] * len(sched.v_fps)
     table = np.array([sched.v_fps, sched.alpha_ref, sched.alpha_min, sched.alpha_max,
-                      sched.slow_gain_scale or ones, sched.guidance_gain_scale or ones], dtype=float)
+                      sched.slow_gain_scale or ones, sched.guidance_gain_scale or ones,
+                      sched.skip_lead_s or zeros], dtype=float)
     return values, np.ascontiguousarray(table), law.jets.pwm_period_s
 
 

@@ -49,7 +49,8 @@ def param(index, convert=None, default=..., **bounds):
 
 
 class Schedule(FileModel):
-    """alpha reference and limits against relative velocity, with two gain scales (default 1)."""
+    """alpha reference and limits against relative velocity, with two gain scales (default 1) and
+    the skip path's lead over the first pull-out (s, default 0)."""
 
     v_fps: list[float] = Field(..., min_length=2, max_length=MAX_SCHEDULE_POINTS)
     alpha_ref: list[float] = Field(..., min_length=2, max_length=MAX_SCHEDULE_POINTS)
@@ -57,11 +58,12 @@ class Schedule(FileModel):
     alpha_max: list[float] = Field(..., min_length=2, max_length=MAX_SCHEDULE_POINTS)
     slow_gain_scale: list[float] = Field(None, min_length=2, max_length=MAX_SCHEDULE_POINTS)
     guidance_gain_scale: list[float] = Field(None, min_length=2, max_length=MAX_SCHEDULE_POINTS)
+    skip_lead_s: list[float] = Field(None, min_length=2, max_length=MAX_SCHEDULE_POINTS)  # default 0: no lead
 
     @model_validator(mode="after")
     def _one_point_per_velocity(self):
         n = len(self.v_fps)
-        for key in ("alpha_ref", "alpha_min", "alpha_max", "slow_gain_scale", "guidance_gain_scale"):
+        for key in ("alpha_ref", "alpha_min", "alpha_max", "slow_gain_scale", "guidance_gain_scale", "skip_lead_s"):
             values = getattr(self, key)
             if values is not None and len(values) != n:
                 raise ValueError(f"{key} has {len(values)} points, v_fps {n}")
@@ -75,6 +77,7 @@ class Pitch(FileModel):
     tdot_filter_tau_s: float = param(A.AP_TAU_TDOT_S, gt=0.0)
     k_alpha_tdot_slow_deg_per_R_s: float = param(A.AP_K_ALPHA_TDOT_SLOW, deg)
     tdot_slow_filter_tau_s: float = param(A.AP_TAU_TDOT_SLOW_S, gt=0.0)
+    skip_lead_filter_tau_s: float = param(A.AP_TAU_TDOT_LEAD_S, default=1.0, gt=0.0)
     k_alpha_q_deg_per_dps: float = param(A.AP_K_ALPHA_Q, default=0.0)
     ld_ref: float = param(A.AP_LD_REF, gt=0.0)
     vc_fps: float = param(A.AP_VC_FPS, gt=0.0)
