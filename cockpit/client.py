@@ -527,7 +527,7 @@ class AsyncClient:
             raise ConnectionFailed(f"{url}: {exc.reason}") from None
 
     async def status(self) -> dict:
-        """The server's status now (GET /api/status)."""
+        """The server's status (GET /api/status): the last one it published, at most ~1 s old."""
         return await asyncio.to_thread(self._get, "/api/status")
 
     async def history(self, channels=None, start_s: float = 0.0, end_s: float | None = None, flight: int = -1,

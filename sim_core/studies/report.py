@@ -335,6 +335,77 @@ def _dispersion_figure(plt, rows, title, out):
     return _save(fig, out / "dispersion.png")
 
 
+# ------------------------------------------------------------------------------------------------
+# An optimization study's report (sim_core/studies/optimize.py): convergence, and the best candidate's cases against the current design's
+# ------------------------------------------------------------------------------------------------
+
+OPTIMIZATION_REPORT_METRICS = ("rise_ft", "alpha_min_deg", "alpha_max_deg", "pitch_swings", "peak_Ts_R", "peak_nz_g",
+                  "peak_qbar_psf", "miss_nm")
+
+
+def report_study_dir(study_dir, out_dir=None):
+    """DIR/report.md with convergence.png and cases.png (best trial against the baseline design)."""
+    from sim_core.studies.optimize import STATS, read_rows
+
+    study_dir = Path(study_dir)
+    out = Path(out_dir) if out_dir else study_dir
+    out.mkdir(parents=True, exist_ok=True)
+    trials = read_rows(study_dir / "trials.csv")
+    cases = read_rows(study_dir / "cases.csv")
+    if not trials:
+        raise ValueError(f"report: {str(study_dir)!r} holds no finished trial")
+    plt = _plt()
+    n = np.array([int(r["trial"]) for r in trials])
+    value = np.array([float(r["value"]) for r in trials])
+    objective = np.array([float(r["objective"]) for r in trials])
+    feasible = np.array([int(r["feasible"]) for r in trials], dtype=bool)
+    best = min(trials, key=lambda r: (float(r["value"]), int(r["trial"])))
+    fig, ax = plt.subplots(figsize=(7.5, 4.5))
+    ax.semilogy(n[~feasible], value[~feasible], "x", color="0.6", label="infeasible (penalized value)")
+    ax.semilogy(n[feasible], objective[feasible], "o", color="C0", label="feasible (objective)")
+    ax.semilogy(n, np.minimum.accumulate(value), "-", color="C3", label="best so far")
+    ax.set_xlabel("trial")
+    ax.set_ylabel("value (objective + penalty x violation)")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=8)
+    p1 = _save(fig, out / "convergence.png")
+
+    by = {}
+    for r in cases:
+        by.setdefault(r["trial"], []).append(r)
+    base, top = by.get("baseline", []), by.get(str(best["trial"]), [])
+    fig, axs = plt.subplots(2, 4, figsize=(13, 6))
+    for a, m in zip(axs.flat, OPTIMIZATION_REPORT_METRICS):
+        for rows, label, mk in ((base, "current design", "s"), (top, f"best (trial {best['trial']})", "o")):
+            a.plot([int(r["case"]) for r in rows], [float(r[m]) for r in rows], mk, label=label, alpha=0.8)
+        a.set_title(m, fontsize=9)
+        a.set_xlabel("case")
+        a.grid(alpha=0.3)
+    axs.flat[0].legend(fontsize=7)
+    p2 = _save(fig, out / "cases.png")
+
+    def table(rows):
+        head = "| case | end | " + " | ".join(OPTIMIZATION_REPORT_METRICS) + " |"
+        lines = [head, "|" + "---|" * (len(OPTIMIZATION_REPORT_METRICS) + 2)]
+        for r in rows:
+            lines.append(f"| {r['case']} | {r['end_reason']} | " + " | ".join(f"{float(r[m]):.4g}" for m in OPTIMIZATION_REPORT_METRICS) + " |")
+        return "\n".join(lines)
+
+    params = [k for k in trials[0] if k not in ("trial", "objective", "value", "feasible", "wall_s") and "." in k
+              and k.split(".", 1)[0] not in STATS]
+    text = (f"{len(trials)} trials; best trial {best['trial']}: objective {float(best['objective']):.4g}, "
+            f"{'feasible' if int(best['feasible']) else 'infeasible'}; mean wall time per trial "
+            f"{np.mean([float(r['wall_s']) for r in trials]):.1f} s.\n\n"
+            + "\n".join(f"- `{k}` = {float(best[k]):.5g}" for k in params))
+    baseline = (study_dir / "baseline.txt").read_text() if (study_dir / "baseline.txt").is_file() else ""
+    return _write_md(out, f"Optimization study {study_dir.name}", [
+        ("Best candidate", text, None),
+        ("Convergence", "", p1),
+        ("The current design (baseline)", f"```\n{baseline}```\n\n" + table(base), None),
+        ("The best candidate's cases against the current design's", table(top), p2),
+    ])
+
+
 def report_dir(path, out_dir=None):
     path = Path(path)
     if (path / "results.csv").is_file():
@@ -342,8 +413,6 @@ def report_dir(path, out_dir=None):
     if (path / "telemetry.csv").is_file():
         return report_run(path, out_dir)
     if (path / "trials.csv").is_file():
-        from sim_core.studies.optimize import report_study_dir
-
         return report_study_dir(path, out_dir)
     raise ValueError(f"report: {str(path)!r} holds neither telemetry.csv (a batch run), results.csv (a sweep) "
                      f"nor trials.csv (an optimization study)")

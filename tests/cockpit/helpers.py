@@ -190,8 +190,11 @@ def overruns_within_quiet_bound(during_over: int, during_slices: int, quiet_over
     misses a bare 12.5 ms sleep by more than a period 2-4 % of the time on its own
     (benchmarks/bench_host_timer.py), in bursts, so the expected count lam from the quiet rate is
     allowed 2 + 2 lam + 3 sqrt(lam) (bursts spread the count wider than Poisson). A path that
-    blocked the core (say 20 ms per event) would overrun most slices."""
-    lam = during_slices * quiet_over / max(1, quiet_slices)
+    blocked the core (say 20 ms per event) would overrun most slices. The quiet rate is taken at
+    its 95 % upper bound, (k + 3) / n (the rule of three at k = 0): a short quiet window that
+    happened to see none (0 of 641 slices, seen in a full-suite run) says the rate is below ~0.5 %,
+    not that it is zero."""
+    lam = during_slices * (quiet_over + 3) / max(1, quiet_slices)
     return during_over <= 2 + 2 * lam + 3 * math.sqrt(lam)
 
 

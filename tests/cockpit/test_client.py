@@ -65,7 +65,13 @@ def test_scripted_instructor_session_to_the_end_of_the_entry(server):
         c.press("OP")
         end = c.wait_until(mode="END", timeout_s=400)  # the rest of the entry at 20x
         final = c.wait_dump(kind="final", timeout_s=30)
+        # /api/status and status() answer the last status published (at most ~1 s old, issue 14):
+        # the END frame can reach the client before the status that reports it
+        deadline = time.monotonic() + 5.0
         st = c.status()
+        while st["mode"] != "END" and time.monotonic() < deadline:
+            time.sleep(0.2)
+            st = c.status()
     assert st["mode"] == "END" and st["end_reason"] in ("stop_altitude", "end_of_entry_velocity"), st["end_reason"]
     assert end["t_s"] > 600.0 and end["h_ft"] < 150000.0, end
     assert final["values"]["t_s"] == pytest.approx(end["t_s"], abs=1.0)
