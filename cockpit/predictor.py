@@ -53,6 +53,7 @@ DEFAULT_DLT_S = 1.0
 WORKER_NICE = 10
 READY_TIMEOUT_S = 60.0
 REPLY_TIMEOUT_S = 10.0
+WARM_TIMEOUT_S = 180.0  # the first reply after a setup (the kernels' load or compile)
 BACKOFF_S = (1.0, 30.0)
 
 
@@ -411,8 +412,9 @@ class PredictorFeed:
         conn = self.conn
         self._req += 1
         req = self._req
+        warming = not self._same_tables(snap["tables"])
         try:
-            if not self._same_tables(snap["tables"]):
+            if warming:
                 conn.send({"kind": "setup", "tables": snap["tables"],
                            "writeable": [bool(getattr(a, "flags", None) is None or a.flags.writeable)
                                          for a in snap["tables"]],
@@ -426,7 +428,10 @@ class PredictorFeed:
             self._died(f"worker gone: {exc!r}")
             return
         reply = None
-        deadline = wall_clock() + REPLY_TIMEOUT_S
+        # after a setup the worker first loads (or, with a cold numba cache, compiles: ~12 s at
+        # full priority, longer at SCHED_IDLE on a busy machine) the kernels: a hung worker is
+        # judged on the start-up allowance there, on REPLY_TIMEOUT_S once it is warm
+        deadline = wall_clock() + (WARM_TIMEOUT_S if warming else REPLY_TIMEOUT_S)
         while reply is None:
             if self._stop.is_set():
                 return

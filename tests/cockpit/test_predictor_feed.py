@@ -89,6 +89,22 @@ async def _settle(c: Client, srv):
         await asyncio.sleep(0.05)
 
 
+@pytest.fixture(scope="module", autouse=True)
+def predictor_warm(server):
+    """The first footprint of the module's server: in a fresh clone (no numba cache) the worker
+    first compiles its kernels (~12 s at full priority, far longer at SCHED_IDLE beside the
+    suite), which these tests' 20 s bounds are not about."""
+    async def go():
+        c = await Client.connect(server.url("instructor", TOKEN))
+        try:
+            await press(c, "IC")
+            await _footprint(c, lambda m: True, timeout=300.0)
+        finally:
+            await c.close()
+
+    run(go())
+
+
 def _assert_end_matches(point, row):
     assert point["t_s"] == row[C.CH_T_S]
     assert abs(point["lat_deg"] - row[C.CH_LAT_DEG]) <= TOL_DEG
