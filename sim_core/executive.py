@@ -306,6 +306,7 @@ class Executive:
         self.da_presses = 0
         self.held_s = 0.0
         self._queue: list[dict] = []
+        self._applied_at: dict = {}  # coalesce key -> (flight, tick) where it was last applied
         self._wall0 = time.perf_counter()
         # the mode after every request checked so far; IC and TIC requests already left it at
         # IC when they were checked, so rebuilding the machine must not reset it (requests queued
@@ -499,10 +500,21 @@ class Executive:
             return mode
         raise ModeError(f"{kind!r}: not an input (button, input, control, failure)")
 
-    def _flush_queue(self):
+    def _flush_queue(self, once_per_input: bool = False):
+        """Apply the queued requests. ``once_per_input`` (at a frame boundary in OP): a value for
+        an input already applied at this boundary waits for the next one, so the journal holds one
+        entry per input per frame even when the pacer services one boundary twice (a slice that
+        ends on it, then a new input, then the next slice)."""
         queue, self._queue = self._queue, []
+        flight = len(self.flight_starts)
         for req in queue:
+            key = _coalesce_key(req)
+            if once_per_input and key is not None and self._applied_at.get(key) == (flight, self.tick):
+                self._queue.append(req)
+                continue
             self._apply(req)
+            if key is not None:
+                self._applied_at[key] = (flight, self.tick)
 
     def _apply(self, req):
         kind = req["kind"]
@@ -614,7 +626,7 @@ class Executive:
         the periodic DUMP when T >= TT (TT += TP). No-op between boundaries or out of OP."""
         if self.mode != Mode.OP or not self.at_boundary():
             return
-        self._flush_queue()
+        self._flush_queue(once_per_input=True)
         if self.mode == Mode.OP and self._next_dump_tick is not None and self.tick >= self._next_dump_tick:
             self._dump(periodic=True)
             while self._next_dump_tick <= self.tick:
