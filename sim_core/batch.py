@@ -5,7 +5,6 @@ summary.json (write_outputs, for the sweeps). The same runner serves tests, stud
 from __future__ import annotations
 
 import json
-import math
 import os
 import shutil
 import tempfile
@@ -19,7 +18,7 @@ from sim_core import variables as C
 from sim_core.digital import state as S
 from sim_core.digital.flight import ALPHA_HELD, fly_digital, report_frame
 from sim_core.dos.modes import EndReason, Mode
-from sim_core.events import apply_event, describe_event  # noqa: F401 (public here too)
+from sim_core.events import apply_event, describe_event, play_events  # noqa: F401 (public here too)
 from sim_core.prepare import digital_setup
 from sim_core.scenario import Scenario
 from sim_core.telemetry import mode_name, peaks_of, summarize, write_telemetry_csv  # noqa: F401 (public here too)
@@ -68,28 +67,13 @@ def run_batch(scenario: Scenario, recorder=None, on_refused=None) -> BatchResult
     scenario's [[events]] at the first frame boundary at or after their t_s, then on to T > TF or
     a stop. A refused event is reported to ``on_refused(event, ModeError)`` (and journaled) and
     the run goes on, as an operator's refused press would."""
-    from sim_core.dos.mode_control import ModeError
-    from sim_core.dos.timing import TICKS_PER_S
     from sim_core.executive import Executive
 
     ex = Executive(scenario, recorder)
     wall0 = time.perf_counter()
     ex.press("TYTI")
     ex.press("OP")
-    refused = []
-    for event in scenario.events:
-        if ex.mode == Mode.END:
-            break
-        if ex.mode == Mode.OP:
-            ex.advance_until(math.ceil(event["t_s"] * TICKS_PER_S - 1e-6))
-        if ex.mode == Mode.END:
-            break
-        try:
-            apply_event(ex, event)
-        except ModeError as exc:
-            refused.append({"event": event["index"], "t_s": event["t_s"], "reasons": exc.messages})
-            if on_refused is not None:
-                on_refused(event, exc)
+    refused = play_events(ex, scenario.events, on_refused)
     ex.run_to_end()
     wall_s = time.perf_counter() - wall0
     rows = ex.telemetry()

@@ -6,6 +6,7 @@
                             [--rate-limit 200] [--scenario nominal] [--runs-dir runs]
     python run_sim.py batch SCENARIO --out DIR
     python run_sim.py replay RUN_DIR/journal.jsonl --out DIR
+    python run_sim.py branch RUN_DIR --at T [--events EVENTS.toml] --out DIR
     python run_sim.py sweep SPEC --out DIR [--workers N | --scheduler tcp://HOST:PORT] [--resume]
     python run_sim.py optimize SPEC --out DIR [--workers N | --scheduler tcp://HOST:PORT] [--trials N] [--resume]
     python run_sim.py report RUN_DIR | SWEEP_DIR | STUDY_DIR [--out DIR]
@@ -56,6 +57,33 @@ def _replay(args):
           f"{r.rows} rows, frame {r.frame}, tick {r.tick}, {r.wall_s:.2f} s wall -> {args.out}")
     if r.problem:
         print(f"note: {r.problem}")
+    return 0
+
+
+def _branch(args):
+    from sim_core.branching import branch_run
+
+    if not os.path.isdir(args.run_dir):
+        raise ValueError(f"branch: no run folder {args.run_dir!r}")
+    if os.path.exists(args.out) and not os.path.isdir(args.out):
+        raise ValueError(f"--out: {args.out!r} exists and is not a folder")
+    if os.path.abspath(args.out) == os.path.abspath(args.run_dir):
+        raise ValueError("--out: the branch needs a folder of its own (the parent's is never written to)")
+
+    def refused(event, exc):
+        for line in exc.messages:
+            print(f"refused: events[{event['index']}] at t = {event['t_s']:g} s: {line}", file=sys.stderr)
+
+    from sim_core.replay import ReplayMismatch
+
+    try:
+        s = branch_run(args.run_dir, args.at, args.out, events_path=args.events, on_refused=refused)
+    except ReplayMismatch as exc:  # the parent's journal does not re-fly to its own hashes
+        print(f"branch: replay mismatch before the fork: {exc}", file=sys.stderr)
+        return 1
+    b = s["branch"]
+    print(f"branch of {b['parent']} at t = {b['fork_t_s']:g} s (frame {b['fork_frame']}, tick {b['fork_tick']}): "
+          f"{s['end_reason']} at t = {s['end_time_s']:.1f} s, {s['frames']} frames -> {args.out}")
     return 0
 
 
@@ -169,6 +197,13 @@ def build_parser():
     rep.add_argument("journal", help="a run folder's journal.jsonl")
     rep.add_argument("--out", required=True, help="output folder for the replay's own run folder")
     rep.set_defaults(func=_replay)
+    br = sub.add_parser("branch", help="fork a recorded run at a simulated time and fly a what-if from there")
+    br.add_argument("run_dir", help="a run folder (journal.jsonl)")
+    br.add_argument("--at", type=float, required=True, metavar="T", help="the fork's simulated time, s")
+    br.add_argument("--events", default=None, metavar="EVENTS.toml",
+                    help="[[events]] (the scenario format's) played after the fork")
+    br.add_argument("--out", required=True, help="the branch's run folder")
+    br.set_defaults(func=_branch)
     sweep = sub.add_parser("sweep", help="fly a family of batch runs (footprint, grid, Monte Carlo) in parallel")
     sweep.add_argument("spec", help="a sweep spec TOML file, or the name of one in assets/sweeps/")
     sweep.add_argument("--out", required=True, help="output folder (results.csv, sweep.json, runs/)")

@@ -36,3 +36,31 @@ def apply_event(executive, event):
         executive.set_control(event["value"])
     else:
         raise ValueError(f"event {event!r}: unknown kind")
+
+
+def play_events(executive, events, on_refused=None) -> list:
+    """Fly through ``events`` (from OP), each at the first frame boundary at or after its t_s; a
+    refused one is reported to ``on_refused(event, ModeError)`` (and journaled) and the flight
+    goes on, as an operator's refused press would. Returns the refusals."""
+    import math
+
+    from sim_core.dos.mode_control import ModeError
+    from sim_core.dos.modes import Mode
+    from sim_core.dos.timing import TICKS_PER_S
+
+    ex = executive
+    refused = []
+    for event in events:
+        if ex.mode == Mode.END:
+            break
+        if ex.mode == Mode.OP:
+            ex.advance_until(math.ceil(event["t_s"] * TICKS_PER_S - 1e-6))
+        if ex.mode == Mode.END:
+            break
+        try:
+            apply_event(ex, event)
+        except ModeError as exc:
+            refused.append({"event": event["index"], "t_s": event["t_s"], "reasons": exc.messages})
+            if on_refused is not None:
+                on_refused(event, exc)
+    return refused

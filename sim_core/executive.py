@@ -312,6 +312,8 @@ class Executive:
         # IC when they were checked, so rebuilding the machine must not reset it (requests queued
         # behind an IC were checked against the modes they will meet)
         self._pending_mode = Mode.IC
+        self.journal_count = 0  # journal entries written (a keyframe records where it stands in the journal)
+        self.keyframes = None  # a sim_core.keyframes.KeyframeStore: keyframes taken at serviced boundaries
         self._build()
 
     # -- set-up -----------------------------------------------------------------------------
@@ -616,6 +618,7 @@ class Executive:
         entry = {**record, "frame": frame, "tick": tick, "t_s": t_s,
                  "mode": (at or self.mode).name, "wall_s": round(time.perf_counter() - self._wall0, 6)}
         self.entries.append(entry)
+        self.journal_count += 1
         if self.recorder is not None:
             self.recorder.entry(entry, flush=flush)
         return entry
@@ -631,16 +634,20 @@ class Executive:
             self._dump(periodic=True)
             while self._next_dump_tick <= self.tick:
                 self._next_dump_tick += self._tp_ticks
+        if self.mode == Mode.OP and self.keyframes is not None:
+            self.keyframes.maybe_take(self)
 
-    def advance(self, to_tick: int) -> int:
+    def advance(self, to_tick: int, service_arrival: bool = True) -> int:
         """Operate toward ``to_tick``: only in OP (in any other mode nothing integrates and time
         does not advance). Stops at frame boundaries to apply queued inputs and periodic DUMPs
-        (the boundary it arrives at included), at a stop condition or at T > TF (mode END).
-        Returns the number of rows recorded."""
+        (the boundary it arrives at included, unless ``service_arrival`` is False: a replay
+        arrives at the boundary of its next journal entry and services it in the journal's
+        order, the inputs applied there before the DUMP typed there), at a stop condition or at
+        T > TF (mode END). Returns the number of rows recorded."""
         recorded = 0
         m = self.machine
         while self.mode == Mode.OP:
-            if self.at_boundary():
+            if self.at_boundary() and (service_arrival or m.tick < to_tick):
                 self.service_boundary()
                 if self.mode != Mode.OP:
                     break
@@ -668,14 +675,14 @@ class Executive:
                 self._end(EndReason.TF)
         return recorded
 
-    def advance_until(self, tick: int) -> int:
+    def advance_until(self, tick: int, service_arrival: bool = True) -> int:
         """Operate to the first frame boundary at or after ``tick`` (or the end)."""
         recorded = 0
         while self.mode == Mode.OP:
             target = self.boundary_at_or_after(tick)
             if self.machine.tick >= target:
                 break
-            recorded += self.advance(target)
+            recorded += self.advance(target, service_arrival)
         return recorded
 
     def run_to_end(self) -> int:

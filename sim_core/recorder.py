@@ -153,7 +153,7 @@ class Recorder:
     """Writes one run folder. ``entry`` journals a record (the executive calls it); ``finish``
     writes the other files at the end; ``close`` closes the journal (also after a failure)."""
 
-    def __init__(self, out_dir, scenario, flush_interval_s: float = FLUSH_INTERVAL_S):
+    def __init__(self, out_dir, scenario, flush_interval_s: float = FLUSH_INTERVAL_S, branch: dict | None = None):
         self.out_dir = Path(out_dir)
         self.out_dir.mkdir(parents=True, exist_ok=True)
         for name in RUN_FILES:  # an earlier run's files must not sit beside this run's journal
@@ -165,12 +165,14 @@ class Recorder:
         self._last_flush = time.monotonic()
         self.flush_interval_s = flush_interval_s
         self.lines = 0
-        self.entry({"type": "header", "journal_version": JOURNAL_VERSION, "ticks_per_s": TICKS_PER_S,
-                    "scenario": scenario.source,
-                    "scenario_name": scenario.name, "software": software_version(),
-                    "assets": asset_files(scenario),
-                    "created_utc": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")},
-                   flush=True)
+        header = {"type": "header", "journal_version": JOURNAL_VERSION, "ticks_per_s": TICKS_PER_S,
+                  "scenario": scenario.source,
+                  "scenario_name": scenario.name, "software": software_version(),
+                  "assets": asset_files(scenario),
+                  "created_utc": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")}
+        if branch is not None:  # a branch of another run (sim_core.branching): parent, fork frame / tick / hash
+            header["branch"] = branch
+        self.entry(header, flush=True)
 
     def entry(self, record: dict, flush: bool = False):
         if self._f is None:

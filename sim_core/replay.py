@@ -100,6 +100,139 @@ def compare_state(expected: dict, got: dict, what: str):
     raise ReplayMismatch(message, frame=expected["frame"], tick=expected["tick"], channels=channels, arrays=arrays)
 
 
+FORK_INPUT_TYPES = ("input", "control", "failure", "refused")  # applied at a fork's instant (see at_instant)
+
+
+class JournalPlayer:
+    """Plays a journal's entries on an executive, from ``start`` on, as replay does: every input
+    at the frame and tick the journal says it took effect, every DUMP typed there and compared
+    with the journal's (frame, tick, state hash), a branch's fork compared with the parent's
+    state hash. ``play(stop)`` plays up to an instant (see ``at_instant``), ``play()`` to the
+    end of the journal; ``progress(done, total)`` is called now and then (every entry)."""
+
+    def __init__(self, ex, entries, start: int = 0, complete_expected: bool | None = None, progress=None):
+        self.ex = ex
+        self.entries = entries
+        self.i = start
+        self.expected_dumps = [e for e in entries if e["type"] == "dump"]
+        self.next_dump = sum(1 for e in entries[:start] if e["type"] == "dump")
+        self.verified = 0
+        self.complete_expected = (any(e["type"] == "end" for e in entries) if complete_expected is None
+                                  else complete_expected)
+        self.complete = False
+        self.progress = progress
+        ex.on_dump = self._check_dump
+
+    def _check_dump(self, record):
+        ex = self.ex
+        got = ex.entries[-1]  # the dump entry just journaled (frame, tick, values, hash)
+        k = self.next_dump
+        if k >= len(self.expected_dumps):
+            if self.complete_expected:
+                raise ReplayMismatch(f"DUMP at {_where(got)}: the journal has no DUMP here",
+                                     frame=got["frame"], tick=got["tick"])
+            return  # past the end of a cut-short journal
+        exp = self.expected_dumps[k]
+        if exp.get("periodic") != record["periodic"]:
+            raise ReplayMismatch(f"DUMP at {_where(got)}: periodic = {record['periodic']} in the replay, "
+                                 f"{exp.get('periodic')} in the journal", frame=got["frame"], tick=got["tick"])
+        compare_state(exp, got, "DUMP")
+        self.next_dump += 1
+        self.verified += 1
+
+    def at_instant(self, entry, stop_tick: int) -> bool:
+        """Does ``entry`` belong to the state at the frame boundary ``stop_tick``? Everything
+        before that tick does; at it, what the flight met on arriving there: the inputs applied
+        at the boundary and its periodic DUMP (and, out of OP, everything up to the OP that
+        resumed the flight), not a later button or the instructor's DUMP."""
+        if entry["tick"] != stop_tick:
+            return entry["tick"] < stop_tick
+        if self.ex.mode != Mode.OP:
+            return entry["type"] != "end"
+        return entry["type"] in FORK_INPUT_TYPES or (entry["type"] == "dump" and entry.get("periodic"))
+
+    def play(self, stop_tick: int | None = None):
+        """Play entries (all, or those ``at_instant(stop_tick)``); with ``stop_tick``, then fly on
+        to that boundary and apply what was queued there. Returns the executive."""
+        ex, entries = self.ex, self.entries
+        total = len(entries)
+        while self.i < total:
+            entry = entries[self.i]
+            if stop_tick is not None and ex.mode == Mode.OP and entry["tick"] >= stop_tick:
+                # the instant is the frame boundary the flight arrives at (the grid as it is by now)
+                stop_tick = ex.boundary_at_or_after(stop_tick)
+            if stop_tick is not None and not self.at_instant(entry, stop_tick):
+                break
+            if entry["type"] == "end":
+                self._end(entry)
+                self.i += 1
+                break
+            self.step(entry)
+            self.i += 1
+            if self.progress is not None:
+                self.progress(self.i, total)
+        if stop_tick is not None and ex.mode == Mode.OP:
+            ex.advance_until(stop_tick, service_arrival=False)
+            ex._flush_queue(once_per_input=True)
+        return ex
+
+    def _end(self, entry):
+        ex = self.ex
+        ex.run_to_end()
+        if ex.mode != Mode.END:
+            raise ReplayMismatch(f"end: the journal's run ended at {_where(entry)}; the replay is in "
+                                 f"{ex.mode.name} at tick {ex.tick}", frame=entry["frame"], tick=entry["tick"])
+        compare_state(entry, ex.entries[-1], "end of run")
+        self.complete = True
+
+    def step(self, entry):
+        """One journal entry (not the end): fly to where it took effect, then apply it."""
+        ex = self.ex
+        kind = entry["type"]
+        before = self.verified
+        if ex.mode == Mode.OP:
+            # arrive without servicing the boundary: its inputs and DUMP follow in the journal's order
+            ex.advance_until(entry["tick"], service_arrival=False)
+        if (ex.frame, ex.tick) != (entry["frame"], entry["tick"]):
+            raise ReplayMismatch(f"{kind} entry at {_where(entry)}: the replay is at frame {ex.frame} tick "
+                                 f"{ex.tick} ({ex.mode.name})", frame=entry["frame"], tick=entry["tick"])
+        if kind == "dump":
+            if entry.get("periodic"):
+                ex.service_boundary()
+                if self.verified == before:
+                    raise ReplayMismatch(f"periodic DUMP at {_where(entry)}: the replay typed none",
+                                         frame=entry["frame"], tick=entry["tick"])
+            else:
+                ex.press("DUMP")
+        elif kind == "fork":  # a branch's journal: the parent's state where the branch left it
+            ex._flush_queue(once_per_input=True)
+            got = {"frame": ex.frame, "tick": ex.tick, "state_sha256": ex.state_hash()[0],
+                   "arrays": ex.state_hash()[1]}
+            exp = {**entry, "state_sha256": entry["parent_state_sha256"], "arrays": entry.get("parent_arrays", {})}
+            compare_state(exp, got, f"fork from {entry.get('parent')}")
+            ex._journal({k: v for k, v in entry.items() if k not in ("frame", "tick", "t_s", "mode", "wall_s")})
+        elif kind == "refused":
+            try:
+                ex.submit(request_of(entry))
+            except ModeError as exc:
+                if exc.messages != entry["reasons"]:
+                    raise ReplayMismatch(f"refused input at {_where(entry)}: refused for {exc.messages}, "
+                                         f"the journal says {entry['reasons']}", frame=entry["frame"],
+                                         tick=entry["tick"]) from None
+            else:
+                raise ReplayMismatch(f"refused input at {_where(entry)}: the replay accepted "
+                                     f"{entry['request']}", frame=entry["frame"], tick=entry["tick"])
+        elif kind in INPUT_TYPES:
+            try:
+                ex.submit(request_of(entry))
+            except ModeError as exc:
+                raise ReplayMismatch(f"{kind} at {_where(entry)}: the replay refused it: {exc}",
+                                     frame=entry["frame"], tick=entry["tick"]) from None
+        else:
+            raise ReplayMismatch(f"journal entry of unknown type {kind!r} at {_where(entry)}",
+                                 frame=entry.get("frame"), tick=entry.get("tick"))
+
+
 def replay(journal_path, out_dir=None) -> ReplayResult:
     """Re-fly the journal; with ``out_dir``, write the replay's own run folder there (its
     telemetry is the original's, byte for byte, when the replay matches)."""
@@ -112,75 +245,13 @@ def replay(journal_path, out_dir=None) -> ReplayResult:
     changed = [name for name, digest in asset_files(scenario).items()
                if name in header.get("assets", {}) and header["assets"][name] != digest]
     changed_note = (f" (asset files changed since the run: {', '.join(changed)})" if changed else "")
-    recorder = Recorder(out_dir, scenario) if out_dir is not None else None
+    recorder = Recorder(out_dir, scenario, branch=header.get("branch")) if out_dir is not None else None
     wall0 = time.perf_counter()
     ex = Executive(scenario, recorder)
-    expected_dumps = [e for e in entries if e["type"] == "dump"]
-    verified = [0]
-
-    def check_dump(record):
-        k = verified[0]
-        got = ex.entries[-1]  # the dump entry just journaled (frame, tick, values, hash)
-        if k >= len(expected_dumps):
-            if complete_expected:
-                raise ReplayMismatch(f"DUMP at {_where(got)}: the journal has no DUMP here",
-                                     frame=got["frame"], tick=got["tick"])
-            return  # past the end of a cut-short journal
-        exp = expected_dumps[k]
-        if exp.get("periodic") != record["periodic"]:
-            raise ReplayMismatch(f"DUMP at {_where(got)}: periodic = {record['periodic']} in the replay, "
-                                 f"{exp.get('periodic')} in the journal", frame=got["frame"], tick=got["tick"])
-        compare_state(exp, got, "DUMP")
-        verified[0] += 1
-
-    complete_expected = any(e["type"] == "end" for e in entries)
-    ex.on_dump = check_dump
-    complete = False
+    player = JournalPlayer(ex, entries)
     try:
-        for entry in entries:
-            kind = entry["type"]
-            if kind == "end":
-                ex.run_to_end()
-                if ex.mode != Mode.END:
-                    raise ReplayMismatch(f"end: the journal's run ended at {_where(entry)}; the replay is in "
-                                         f"{ex.mode.name} at tick {ex.tick}", frame=entry["frame"], tick=entry["tick"])
-                compare_state(entry, ex.entries[-1], "end of run")
-                complete = True
-                break
-            before = verified[0]
-            if ex.mode == Mode.OP:
-                ex.advance_until(entry["tick"])  # services the boundary it arrives at (queue, DUMP)
-            if (ex.frame, ex.tick) != (entry["frame"], entry["tick"]):
-                raise ReplayMismatch(f"{kind} entry at {_where(entry)}: the replay is at frame {ex.frame} tick "
-                                     f"{ex.tick} ({ex.mode.name})", frame=entry["frame"], tick=entry["tick"])
-            if kind == "dump":
-                if entry.get("periodic"):
-                    ex.service_boundary()
-                    if verified[0] == before:
-                        raise ReplayMismatch(f"periodic DUMP at {_where(entry)}: the replay typed none",
-                                             frame=entry["frame"], tick=entry["tick"])
-                else:
-                    ex.press("DUMP")
-            elif kind == "refused":
-                try:
-                    ex.submit(request_of(entry))
-                except ModeError as exc:
-                    if exc.messages != entry["reasons"]:
-                        raise ReplayMismatch(f"refused input at {_where(entry)}: refused for {exc.messages}, "
-                                             f"the journal says {entry['reasons']}", frame=entry["frame"],
-                                             tick=entry["tick"]) from None
-                else:
-                    raise ReplayMismatch(f"refused input at {_where(entry)}: the replay accepted "
-                                         f"{entry['request']}", frame=entry["frame"], tick=entry["tick"])
-            elif kind in INPUT_TYPES:
-                try:
-                    ex.submit(request_of(entry))
-                except ModeError as exc:
-                    raise ReplayMismatch(f"{kind} at {_where(entry)}: the replay refused it: {exc}",
-                                         frame=entry["frame"], tick=entry["tick"]) from None
-            else:
-                raise ReplayMismatch(f"journal entry of unknown type {kind!r} at {_where(entry)}",
-                                     frame=entry.get("frame"), tick=entry.get("tick"))
+        player.play()
+        complete = player.complete
         wall_s = time.perf_counter() - wall0
         if recorder is not None:
             rows = ex.telemetry()
@@ -188,7 +259,7 @@ def replay(journal_path, out_dir=None) -> ReplayResult:
                 summary = summarize(scenario, rows, ex.end_reason, wall_s, model=scenario.model)
                 summary["replay_of"] = str(Path(journal_path))
                 summary["complete"] = complete
-                summary["dumps_verified"] = verified[0]
+                summary["dumps_verified"] = player.verified
                 summary["final_state_sha256"] = ex.state_hash()[0]
                 recorder.finish(ex, summary)
     except ReplayMismatch as exc:
@@ -202,6 +273,6 @@ def replay(journal_path, out_dir=None) -> ReplayResult:
         problem = f"asset files changed since the run: {', '.join(changed)}"
     if not complete and problem is None:
         problem = "journal has no end record (run cut short): replayed to its last entry"
-    return ReplayResult(complete=complete, entries=len(entries), dumps_verified=verified[0],
+    return ReplayResult(complete=complete, entries=len(entries), dumps_verified=player.verified,
                         rows=ex.rows_recorded, frame=ex.frame, tick=ex.tick, wall_s=wall_s, problem=problem,
                         executive=ex)
