@@ -176,6 +176,18 @@ class Replay(_Msg):
         return self
 
 
+class Rewind(_Msg):
+    """The instructor's rewind: stand in HOLD at ``t_s`` of the live session's present flight
+    (the first frame boundary at or after it); OP then flies a new branch out from there."""
+    type: Literal["rewind"]
+    t_s: Finite  # the span is the core's to check (it answers with the flown span)
+
+
+class TakeoverReplay(_Msg):
+    """Take control at the running replay's present instant: a live branch of that recording."""
+    type: Literal["takeover_replay"]
+
+
 class View3D(_Msg):
     """The 3D view's camera mode and/or the channel its track ribbon is coloured by (one view for
     every viewer of the viser page, as its panel's dropdowns are)."""
@@ -266,10 +278,11 @@ class Debug(_Msg):
 
 
 ClientMessage = Annotated[Union[Button, Tic, Slider, Control, Failure, TimeScale, Takeover, Scenario, Recordings,
-                                Replay, View3D, Ping, Debug, Subscribe], Field(discriminator="type")]
+                                Replay, Rewind, TakeoverReplay, View3D, Ping, Debug, Subscribe],
+                          Field(discriminator="type")]
 _ADAPTER = TypeAdapter(ClientMessage)
 MESSAGE_TYPES = ("button", "tic", "slider", "control", "failure", "time_scale", "takeover", "scenario",
-                 "recordings", "replay", "view3d", "ping", "debug", "subscribe")
+                 "recordings", "replay", "rewind", "takeover_replay", "view3d", "ping", "debug", "subscribe")
 
 
 def _no_constants(name):

@@ -59,7 +59,7 @@ LOOPBACK = ("127.0.0.1", "localhost", "::1")
 PERMISSIONS = {
     "button": ("instructor",), "tic": ("instructor",), "failure": ("instructor",), "time_scale": ("instructor",),
     "takeover": ("instructor",), "scenario": ("instructor",), "recordings": ("instructor",),
-    "replay": ("instructor",), "debug": ("instructor",), "slider": ("pilot", "instructor"),
+    "replay": ("instructor",), "rewind": ("instructor",), "takeover_replay": ("instructor",), "debug": ("instructor",), "slider": ("pilot", "instructor"),
     "control": ("pilot", "instructor"), "view3d": ("pilot", "instructor"), "ping": P.ROLES, "subscribe": P.ROLES,
 }
 
@@ -314,6 +314,13 @@ class Hub:
             asyncio.ensure_future(self.send_hellos())
         elif kind == "changed":
             self.status_soon()
+        elif kind == "rewinding":  # the core is busy re-flying: the last status, with the progress
+            st = {**self.last_status, "type": "status", "rewinding": payload}
+            self.last_status = st
+            self.last_status_text = P.dumps(st)
+            self.broadcast(st)
+            if payload is None:
+                self.status_soon()
 
     def status_soon(self):
         if not self._status_soon:
@@ -428,7 +435,9 @@ class Hub:
                 self.status_soon()
             elif kind == "recordings":
                 runs = list_runs(self.config.runs_dir) if self.config.runs_dir is not None else []
-                return c.put({"type": "recordings", "runs": runs, "id": mid})
+                from sim_core.branching import branch_tree
+
+                return c.put({"type": "recordings", "runs": runs, "tree": branch_tree(runs), "id": mid})
             elif kind == "button":
                 result = await self.core_call(lambda: core.cmd_button(msg.name))
             elif kind == "tic":
@@ -448,6 +457,10 @@ class Hub:
                     result = await self.core_call(lambda: core.cmd_replay_seek(msg.seek_s), timeout=60)
                 else:
                     result = await self.core_call(lambda: core.cmd_replay(msg.run, msg.time_scale), timeout=30)
+            elif kind == "rewind":
+                result = await self.core_call(lambda: core.cmd_rewind(msg.t_s), timeout=60)
+            elif kind == "takeover_replay":
+                result = await self.core_call(core.cmd_takeover_replay, timeout=60)
             elif kind == "view3d":  # the 3D view's thread applies it; the core is not involved
                 if self.scene3d is None or self.scene3d.server is None:
                     raise ValueError("the 3D view is not running on this server")
@@ -465,7 +478,8 @@ class Hub:
         except Exception as exc:  # never let one message take the server down
             return c.put(_refusal(kind, exc, mid))
         c.put({"type": "ack", "of": kind, "id": mid, "result": result, "seq": self.core.pacer.seq})
-        if kind in ("button", "tic", "time_scale", "control", "failure", "scenario", "replay", "view3d"):
+        if kind in ("button", "tic", "time_scale", "control", "failure", "scenario", "replay", "view3d", "rewind",
+                    "takeover_replay"):
             self.status_soon()
 
     # -- the pilot's inputs, coalesced (cockpit/limits.py) ---------------------------------------

@@ -31,7 +31,9 @@ from sim_core.events import apply_event, describe_event
 from sim_core.dos.mode_control import ModeError
 from sim_core.dos.modes import EndReason, Mode
 from sim_core.dos.timing import TICKS_PER_S
+from sim_core.branching import ForkSource, fork, start_recording
 from sim_core.executive import Executive
+from sim_core.keyframes import KeyframeStore
 from sim_core.recorder import Recorder, read_journal
 from sim_core.scenario import SCENARIOS_DIR, ScenarioError, load_scenario, validate_initial
 from sim_core.replay import journal_scenario
@@ -79,6 +81,10 @@ def list_runs(runs_dir: Path, limit: int = 200) -> list[dict]:
                 header = json.loads(f.readline() or "{}")
             info["scenario"] = header.get("scenario_name")
             info["created_utc"] = header.get("created_utc")
+            branch = header.get("branch") or {}
+            info["parent"] = branch.get("parent")  # a branch of another run (sim_core.branching)
+            if branch:
+                info["fork_t_s"] = branch.get("fork_t_s")
         except (OSError, ValueError):
             info["scenario"] = None
         out.append(info)
@@ -257,8 +263,12 @@ class LiveDriver(_Driver):
         # the journal goes to the recorder's file as it happens, not into memory as well (a
         # session flown for hours by a busy pilot would otherwise grow with every input)
         super().__init__(Executive(scenario, self.recorder, keep_journal=self.recorder is None), on_event)
+        self.ex.keyframes = KeyframeStore()  # for the instructor's rewind (sim_core.keyframes)
+        self.runs_dir = runs_dir
         self.desired_scale = self.ex.time_scale
         self.closed = False
+        self.branch: dict | None = None  # this session as a branch of another run: parent, fork instant
+        self.pending_fork = None  # a rewind's sim_core.branching.Fork, standing in HOLD until OP flies it out
         self._reset_events()
 
     # -- the scenario's [[events]], played live -------------------------------------------------
@@ -316,6 +326,8 @@ class LiveDriver(_Driver):
             raise ModeError("TIC needs the new initial conditions: send {\"type\": \"tic\", \"values\": {...}}")
         if name == "OP" and self.fault_message:
             raise ModeError(f"OP refused: core fault ({self.fault_message}): press IC to start again")
+        if name == "OP" and self.pending_fork is not None and "OP" in ex.legal_buttons():
+            self._fly_out()
         ex.press(name)
         if name == "IC":
             if ex.mode == Mode.OP:
@@ -349,6 +361,11 @@ class LiveDriver(_Driver):
         out["time_scale"] = value
         return out
 
+    def status(self) -> dict:
+        st = super().status()
+        st["branch"] = None if self.branch is None else dict(self.branch)
+        return st
+
     def slider(self, name: str, value: float):
         self.ex.set_input(SLIDERS[name]["input"], float(value))
         return {"queued": self.ex.status()["queued"] > 0}
@@ -360,6 +377,53 @@ class LiveDriver(_Driver):
     def failure(self, name: str, jet, clear: bool):
         self.ex.set_failure(name, jet=jet, clear=clear)
         return {"queued": self.ex.status()["queued"] > 0}
+
+    # -- rewind and fly out (sim_core.branching) ---------------------------------------------
+    def fork_source(self) -> ForkSource:
+        """What a rewind re-flies: after a rewind not yet flown out, the same parent again; else
+        this session's own recording (its journal file, telemetry, print-out and keyframes)."""
+        if self.pending_fork is not None:
+            return self.pending_fork.source
+        if self.recorder is None:
+            raise ModeError("rewind refused: this session is not recorded (no runs folder): there is no journal to re-fly")
+        header, entries, _ = read_journal(self.recorder.journal_path)
+        ex = self.ex
+        lineage = list(self.branch["lineage"]) if self.branch else []
+        return ForkSource(run=self.run_dir.name, header=header, entries=entries, end_tick=ex.tick,
+                          ended=ex.mode == Mode.END, telemetry=ex.telemetry(), listing=ex.listing,
+                          keyframes=ex.keyframes, lineage=lineage)
+
+    def fork_from(self, source: ForkSource, t_s, progress=None, pacing: dict | None = None) -> dict:
+        """Stand in HOLD at ``t_s`` of ``source`` (a rewind, or a replay's take control). The fork
+        is made first: refused (BranchError) or failed, nothing has changed. Then this session's
+        own recording, if still open, is closed (its files written; never touched again)."""
+        fk = fork(source, t_s, progress)
+        if self.pending_fork is None:
+            self.close(pacing)
+        self.pending_fork = fk
+        self.ex = fk.executive
+        self.recorder = None
+        self.run_dir = new_run_dir(self.runs_dir, self.scenario.name) if self.runs_dir is not None else None
+        self.closed = False
+        self.branch = {"id": self.run_dir.name if self.run_dir is not None else None, **fk.info, "recording": False}
+        events = self.ex.scenario.events
+        self._reset_events()
+        while self._event_next < len(events) and math.ceil(events[self._event_next]["t_s"] * TICKS_PER_S - 1e-6) <= fk.record["tick"]:
+            self._event_next += 1  # played before the fork: in the journal's prefix already
+        self.generation += 1
+        self.fault_message = None
+        self.desired_scale = self.ex.time_scale
+        self.after_slice()
+        return {"t_s": self.ex.t_s, "tick": self.ex.tick, "frame": self.ex.frame, "mode": self.ex.mode.name,
+                "branch": self.branch, "keyframe_t_s": fk.keyframe_t_s, "dumps_verified": fk.dumps_verified,
+                "wall_s": round(fk.wall_s, 4)}
+
+    def _fly_out(self):
+        """OP after a rewind: the branch's run folder begins (journal complete from the start)."""
+        fk, self.pending_fork = self.pending_fork, None
+        if self.run_dir is not None:
+            self.recorder = start_recording(fk, self.run_dir)
+            self.branch["recording"] = True
 
     def hold_now(self):
         """HOLD at the next frame boundary (replay start, shutdown)."""
@@ -408,6 +472,8 @@ class ReplayDriver(_Driver):
         header, entries, problem = read_journal(journal_path)
         scenario = journal_scenario(header, journal_path)
         super().__init__(Executive(scenario), on_event)
+        self.ex.keyframes = KeyframeStore()  # for a take control from the replay (takeover_replay)
+        self.header = header
         self.run = run_name
         self.entries = entries
         self.i = 0
@@ -466,6 +532,14 @@ class ReplayDriver(_Driver):
         limit = self._limit()
         return target if limit is None else max(self.ex.tick + 1, min(target, limit))
 
+    def advance(self, target: int):
+        if self.test_raise:
+            self.test_raise = False
+            raise RuntimeError("injected test exception")
+        # arrive at the next entry's boundary without servicing it: its inputs and its DUMP follow
+        # in the journal's order (sim_core.replay.JournalPlayer)
+        self.ex.advance(target, service_arrival=False)
+
     def idle(self):
         if not self.paused:
             self._apply_due()
@@ -492,7 +566,7 @@ class ReplayDriver(_Driver):
                     if self.ex.tick >= self.ex.boundary_at_or_after(goal):
                         break
                     target = self.next_target(self.ex.boundary_at_or_after(goal) - self.ex.tick)
-                    self.ex.advance(target)
+                    self.ex.advance(target, service_arrival=False)
                 elif self.i >= len(self.entries):
                     break  # out of OP with nothing left to apply: the replay is over
         except Exception as exc:
@@ -619,6 +693,7 @@ class Core:
         self.live = LiveDriver(sc, self.runs_dir, self._event)
         self.pacer = Pacer(self.live, self.slot, slice_ms=slice_ms, on_error=self._loop_error)
         self.errors: list[str] = []
+        self.rewinding: dict | None = None  # {t_s, progress} while a rewind re-flies
 
     def _event(self, kind, payload):
         try:
@@ -737,8 +812,54 @@ class Core:
         self._event("session", {"replay": None})
         return {"mode": self.live.ex.mode.name}
 
+    def cmd_rewind(self, t_s):
+        """The instructor's rewind: the live session stands in HOLD at ``t_s`` of its present
+        flight (sim_core.branching.fork); progress goes out as ``rewinding`` events."""
+        if self.driver is not self.live:
+            raise ModeError("refused in a replay: a rewind re-flies the live session; take control of the replay "
+                            "(takeover_replay) to fly a branch of the recording, or stop it first")
+        live = self.live
+        source = live.fork_source()
+        return self._fork(live, source, t_s)
+
+    def cmd_takeover_replay(self):
+        """Take control at the running replay's present instant: a live branch of that recording,
+        standing in HOLD there (OP flies it out)."""
+        replay = self._replay()
+        ex = replay.ex
+        if replay.ex.frame == 0:
+            raise ValueError("takeover_replay: the replay has not flown yet: nothing to take control of")
+        # the replay has applied its journal up to entry i: the fork re-flies to the same instant
+        source = ForkSource(run=replay.run, header=replay.header, entries=replay.entries[:replay.i],
+                            end_tick=ex.tick, ended=ex.mode == Mode.END, telemetry=ex.telemetry(),
+                            listing=ex.listing, keyframes=ex.keyframes,
+                            lineage=list((replay.header.get("branch") or {}).get("lineage", [])))
+        out = self._fork(self.live, source, ex.t_s)
+        self.pacer.driver = self.live
+        self._event("session", {"replay": None})
+        return out
+
+    def _fork(self, live, source, t_s):
+        last = [0.0]
+
+        def progress(p):
+            now = wall_clock()
+            if p >= 1.0 or now - last[0] >= 0.1:
+                last[0] = now
+                self.rewinding = {"t_s": float(t_s), "progress": round(float(p), 3)}
+                self._event("rewinding", dict(self.rewinding))
+
+        self.rewinding = {"t_s": float(t_s), "progress": 0.0}
+        self._event("rewinding", dict(self.rewinding))
+        try:
+            return live.fork_from(source, t_s, progress, self.pacer.stats.as_dict())
+        finally:
+            self.rewinding = None
+            self._event("rewinding", None)
+
     def cmd_status(self):
         st = self.driver.status()
+        st["rewinding"] = self.rewinding
         st["pacing"] = self.pacer.stats.as_dict()
         st["pacing"]["priority"] = self.pacer.priority_note
         if self.driver is not self.live:
