@@ -656,6 +656,8 @@ class Executive:
             stop = min(to_tick, m.final_tick)
             if self._next_dump_tick is not None:
                 stop = min(stop, self.boundary_at_or_after(self._next_dump_tick))
+            if self.keyframes is not None:
+                stop = min(stop, self.boundary_at_or_after(self.keyframes.due_tick(self)))
             if self._queue:
                 stop = min(stop, m.next_boundary())
             stop = max(stop, m.tick + 1)

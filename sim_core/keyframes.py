@@ -142,6 +142,14 @@ class KeyframeStore:
         self.frames: list[Keyframe] = list(frames or [])
         self._assets = None  # (scenario, hashes): the asset files are hashed once per scenario
 
+    def due_tick(self, ex) -> int:
+        """The tick at or after which the next keyframe is due (the executive stops at the first
+        frame boundary there, as for a periodic DUMP)."""
+        last = self.frames[-1] if self.frames else None
+        if last is None or last.flight != len(ex.flight_starts):
+            return ex.tick
+        return last.tick + self.interval_ticks
+
     def maybe_take(self, ex):
         flight = len(ex.flight_starts)
         last = self.frames[-1] if self.frames else None
