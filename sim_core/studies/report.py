@@ -188,13 +188,19 @@ def report_run(run_dir, out_dir=None):
                 f"nz {pk['nz_g']['value']:.2f} g, qbar {pk['qbar_psf']['value']:.0f} psf, "
                 f"qdot {pk['qdot_btu_ft2s']['value']:.1f} BTU/(ft^2 s); final range errors "
                 f"DR {summary['final']['dr_err_nm']:.1f} nmi, CR {summary['final']['cr_err_nm']:.1f} nmi.")
-    md = _write_md(out, f"Run {name}", [
+    sections = [
         ("Summary", text, None),
         ("Altitude vs velocity", f"Corridor lines for W/S = {ws:.0f} psf: equilibrium glide at C_L 0.4 and 0.8, "
          f"qbar 400 psf, Ts {TS_LIMIT_R:.0f} R (Sutton-Graves at the vehicle's nose radius).", p1),
         ("Time histories", "", p2),
         ("Ground track", "The target is recovered from the first frame's range to go and bearing.", p3),
-    ])
+    ]
+    from sim_core.studies.debrief import report_branches
+
+    branches = report_branches(run_dir, out)  # the flight's branches beside it (sim_core.branching), if any
+    if branches is not None:
+        sections.append(("Branches", *branches))
+    md = _write_md(out, f"Run {name}", sections)
     return md
 
 
