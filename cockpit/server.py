@@ -645,6 +645,24 @@ def create_app(config: ServerConfig | None = None) -> FastAPI:
     async def instructor_page():
         return page("instructor.html", "instructor station", "instructor")
 
+    @app.get("/debrief")
+    async def debrief_page():
+        return page("debrief.html", "debrief", "instructor")
+
+    @app.get("/api/debrief")
+    async def api_debrief(run: str, token: str | None = None):
+        """The branches of the flight ``run`` belongs to, compared (sim_core/studies/debrief.py)."""
+        _check_token(token)
+        if config.runs_dir is None:
+            raise HTTPException(status_code=404)
+        try:
+            folder = resolve_run(config.runs_dir, run)
+        except ValueError as exc:
+            return JSONResponse(_error(f"debrief: {exc}"), status_code=404)
+        from sim_core.studies.debrief import compare_branches
+
+        return JSONResponse(P._clean(await asyncio.to_thread(compare_branches, folder)))
+
     @app.get("/api/status")
     async def api_status():
         # the last status published (1 Hz and soon after a change): a poller never reaches the core

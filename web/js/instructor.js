@@ -304,7 +304,7 @@
       } } },
       axes: [Object.assign({ size: 24 }, axis), Object.assign({ size: 52, label: trfcs.unitText(v.unit), labelSize: 14, labelFont: '11px "DejaVu Sans", sans-serif' }, axis)],
       series: [{}, { stroke: "#ffcf73", width: 1.6, spanGaps: false }, { stroke: "#ff4b3a", width: 2.6, spanGaps: false }],
-      hooks: { draw: [limitLines] },
+      hooks: { draw: [limitLines, (u) => trfcs.drawBranches && trfcs.drawBranches(u, c.channel)] },
     }, [[], [], []], body);
     c.v = v;
     c.dirty = true;
@@ -569,22 +569,32 @@
 
   client.on("recordings", (r) => {
     const ul = $('[data-list="recordings"]');
-    const runs = r.runs || r.recordings || r.items || [];
+    const runs = r.tree || r.runs || r.recordings || r.items || [];
     if (!runs.length) {
       ul.innerHTML = '<li class="empty">no recordings yet</li>';
       return;
     }
     ul.innerHTML = "";
-    for (const run of runs) {
+    // the recordings as a tree: each run with its branches (forks) nested under it
+    const add = (parentUl, run) => {
       const id = typeof run === "string" ? run : run.run || run.name || run.id;
       const when = typeof run === "object" ? run.created_utc || (num(run.mtime) ? new Date(run.mtime * 1000).toISOString() : "") : "";
-      const meta = typeof run === "object" ? [run.scenario, String(when).replace("T", " ").slice(0, 19), num(run.journal_bytes) ? `${Math.round(run.journal_bytes / 1024)} kB journal` : ""].filter(Boolean).join(" · ") : "";
+      const fork = typeof run === "object" && run.parent ? `branch at ${trfcs.fmt(run.fork_t_s, 1)} s` : "";
+      const meta = typeof run === "object" ? [run.scenario, fork, String(when).replace("T", " ").slice(0, 19), num(run.journal_bytes) ? `${Math.round(run.journal_bytes / 1024)} kB journal` : ""].filter(Boolean).join(" · ") : "";
       const li = document.createElement("li");
+      li.dataset.run = id;
       li.innerHTML = `<div class="rec-name">${esc(id)}</div><div class="rec-meta">${esc(meta)}</div>
-        <div class="rec-act"><button type="button" class="btn small" data-replay="1">replay 1×</button><button type="button" class="btn small" data-replay="20">20×</button></div>`;
+        <div class="rec-act"><button type="button" class="btn small" data-replay="1">replay 1×</button><button type="button" class="btn small" data-replay="20">20×</button>
+        <a class="btn small" data-debrief-run href="/debrief?run=${encodeURIComponent(id)}&token=${encodeURIComponent(client.token)}" target="_blank" rel="noopener">debrief</a></div>`;
       for (const b of li.querySelectorAll("[data-replay]")) b.addEventListener("click", () => client.send({ type: "replay", run: id, time_scale: Number(b.dataset.replay) }));
-      ul.appendChild(li);
-    }
+      parentUl.appendChild(li);
+      if (run.children && run.children.length) {
+        const sub = document.createElement("ul");
+        li.appendChild(sub);
+        for (const ch of run.children) add(sub, ch);
+      }
+    };
+    for (const run of runs) add(ul, run);
   });
   $('[data-action="list-recordings"]').addEventListener("click", () => client.send({ type: "recordings" }));
   $('[data-action="replay-stop"]').addEventListener("click", () => client.send({ type: "replay", stop: true }));
@@ -601,6 +611,13 @@
   const corridorPlot = trfcs.corridorPlot($('[data-plot="corridor"]'), corridorLimits);
   const trackPlot = trfcs.trackPlot($('[data-plot="track"]'));
   trfcs.plots = { corridorPlot, trackPlot };
+  // for web/js/branches.js: the live buffers (refilled after a rewind) and a redraw of every plot
+  trfcs.instructor = { buf, charts, resetBuffers, record, redraw() {
+    for (const c of charts) c.plot.redraw();
+    corridorPlot.dirty = trackPlot.dirty = true;
+    corridorPlot.render();
+    trackPlot.render();
+  } };
   function setCorridorLegend(l) {
     $('[data-legend="corridor"]').innerHTML =
     `<span class="lg" style="--c:#e5483a">temperature (T ${l.t} °R) and load (${l.nz} g, ${l.q} lb/ft²) limits</span>` +

@@ -228,6 +228,21 @@
       c.beginPath(); c.rect(b.l, b.t, b.r - b.l, b.b - b.t); c.clip();
       if (this.o.overlay) this.o.overlay(c, this, d);
       c.lineJoin = "round";
+      // the session's other branches (web/js/branches.js): faded, each labelled at its end
+      for (const o of this.branches || []) {
+        if (!o.pts.length) continue;
+        c.globalAlpha = 0.5;
+        c.strokeStyle = o.color;
+        c.lineWidth = 1.4 * d;
+        this.line(c, o.pts);
+        const [x, y] = o.pts[o.pts.length - 1];
+        c.globalAlpha = 0.8;
+        c.fillStyle = o.color;
+        c.font = `${10 * d}px "DejaVu Sans", sans-serif`;
+        c.textAlign = "left";
+        c.fillText(o.label, this.X(x) + 4 * d, this.Y(y) - 4 * d);
+        c.globalAlpha = 1;
+      }
       c.strokeStyle = "#ffcf73";
       c.lineWidth = 2 * d;
       this.line(c, this.trace);
