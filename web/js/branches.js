@@ -175,18 +175,6 @@
       ul.appendChild(li);
     }
   }
-  function parseCsv(text) {
-    const lines = text.trim().split("\n");
-    const head = lines[0].split(",");
-    const cols = head.map(() => []);
-    for (let i = 1; i < lines.length; i++) {
-      const cells = lines[i].split(",");
-      for (let j = 0; j < head.length; j++) cols[j].push(Number(cells[j]));
-    }
-    const ch = {};
-    head.forEach((h, j) => (ch[h] = cols[j]));
-    return ch;
-  }
   // this flight's family in the recordings' tree: the tree holding the present run or its parent
   function findFamily(tree, names) {
     const has = (n) => names.includes(n.run) || (n.children || []).some(has);
@@ -205,7 +193,7 @@
       if (m.run === current || overlays.has(m.run) || !(m.files || []).includes("telemetry.csv")) continue;
       const t = await fetch(`/api/runs/${encodeURIComponent(m.run)}/telemetry.csv?token=${token()}`);
       if (!t.ok) continue;
-      const ch = parseCsv(await t.text());
+      const ch = trfcs.parseTelemetryCsv(await t.text());
       overlays.set(m.run, { run: m.run, label: m.parent ? `${m.run} (fork ${Number(m.fork_t_s).toFixed(0)} s)` : `${m.run} (first flight)`,
         color: COLORS[k++ % COLORS.length], t: ch.t_s, ch, shown: true });
     }

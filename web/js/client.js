@@ -188,6 +188,20 @@
     perf.longTasks = 0;
   }
 
-  Object.assign(trfcs, { Client, dictionary, meterChannel, METER_ORDER, DEFAULT_METERS, exceeded, unitText, fmt,
+  // a run's telemetry.csv (GET /api/runs/RUN/telemetry.csv) as {channel: [numbers]} (mode: NaN)
+  function parseTelemetryCsv(text) {
+    const lines = text.trim().split("\n");
+    const head = lines[0].split(",");
+    const cols = head.map(() => []);
+    for (let i = 1; i < lines.length; i++) {
+      const cells = lines[i].split(",");
+      for (let j = 0; j < head.length; j++) cols[j].push(Number(cells[j]));
+    }
+    const ch = {};
+    head.forEach((h, j) => (ch[h] = cols[j]));
+    return ch;
+  }
+
+  Object.assign(trfcs, { Client, parseTelemetryCsv, dictionary, meterChannel, METER_ORDER, DEFAULT_METERS, exceeded, unitText, fmt,
     fmtTime, bindConnection, timed, perfStats, perfReset, telemetryCount: 0 });
 })();

@@ -51,16 +51,8 @@
   }
 
   function parseCsv(text) {
-    const lines = text.trim().split("\n");
-    const head = lines[0].split(",");
-    const cols = head.map(() => []);
-    for (let i = 1; i < lines.length; i++) {
-      const cells = lines[i].split(",");
-      for (let j = 0; j < head.length; j++) cols[j].push(Number(cells[j]));
-    }
-    const ch = {};
-    head.forEach((h, j) => (ch[h] = cols[j]));
-    return { t: ch.t_s, ch, names: head.filter((h) => h !== "t_s" && h !== "mode") };
+    const ch = window.trfcs.parseTelemetryCsv(text);
+    return { t: ch.t_s, ch, names: Object.keys(ch).filter((h) => h !== "t_s" && h !== "mode") };
   }
 
   const charts = [];
