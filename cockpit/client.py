@@ -431,6 +431,15 @@ class AsyncClient:
     async def recordings(self) -> list[dict]:
         return (await self._checked({"type": "recordings"}))["runs"]
 
+    async def rewind(self, t_s: float) -> dict:
+        """The instructor's rewind: the live session stands in HOLD at ``t_s`` of its flight (OP
+        then flies out a branch); the ack's result (t_s, tick, mode, branch, wall_s ...)."""
+        return await self._command({"type": "rewind", "t_s": float(t_s)}, timeout_s=max(60.0, self.timeout_s))
+
+    async def takeover_replay(self) -> dict:
+        """Take control at the running replay's present instant (a live branch of the recording)."""
+        return await self._command({"type": "takeover_replay"}, timeout_s=max(60.0, self.timeout_s))
+
     async def ping(self) -> float:
         """The round trip, in seconds."""
         t0 = time.perf_counter()
@@ -691,7 +700,7 @@ async def _call_or_await(fn, *args, **kwargs):
 
 
 for _name in ("press", "tic", "slider", "control", "failure", "time_scale", "takeover", "scenario", "recordings",
-              "ping", "debug", "request", "exchange", "send", "wait_until", "wait_dump", "printouts", "dumps",
+              "rewind", "takeover_replay", "ping", "debug", "request", "exchange", "send", "wait_until", "wait_dump", "printouts", "dumps",
               "status", "history"):
     setattr(Client, _name, _blocking(_name))
 del _name

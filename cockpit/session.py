@@ -834,7 +834,9 @@ class Core:
                             end_tick=ex.tick, ended=ex.mode == Mode.END, telemetry=ex.telemetry(),
                             listing=ex.listing, keyframes=ex.keyframes,
                             lineage=list((replay.header.get("branch") or {}).get("lineage", [])))
-        out = self._fork(self.live, source, ex.t_s)
+        # a replay at its end: take control a frame before it (the end itself is no place to stand)
+        t_s = max(0.0, ex.t_s - ex.dlt_s) if ex.mode == Mode.END else ex.t_s
+        out = self._fork(self.live, source, t_s)
         self.pacer.driver = self.live
         self._event("session", {"replay": None})
         return out
