@@ -59,3 +59,12 @@ def summarize(scenario, rows: np.ndarray, reason: EndReason, wall_s: float, mode
         "wall_time_s": wall_s,
         "times_real_time": t_end / wall_s if wall_s > 0 else float("inf"),
     }
+
+
+def read_telemetry(path):
+    """A run's telemetry (telemetry.csv or .parquet) as {channel: array}; ``mode`` as zeros (the
+    plots do not use it)."""
+    from sim_core.tables import read_table
+
+    table = read_table(path, text_columns=("mode",))
+    return {name: (np.zeros(len(table)) if name == "mode" else table.columns[name]) for name in table.header}

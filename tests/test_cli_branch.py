@@ -15,6 +15,8 @@ import numpy as np
 
 from sim_core.cli import main
 from sim_core.replay import replay
+from sim_core.studies.debrief import compare_branches
+from sim_core.studies.report import report_dir
 
 from tests.executive.common import doc, to_toml
 
@@ -70,6 +72,20 @@ def test_branch_verb(tmp_path, capsys):
     r = replay(tmp_path / "what_if" / "journal.jsonl")
     assert r.complete and r.dumps_verified == summary["dumps"], r
     assert (parent / "journal.jsonl").read_bytes() == parent_journal
+
+    # the report compares the two branches (table, overlaid time histories)
+    (tmp_path / "somewhere_else").mkdir()
+    md = report_dir(parent, tmp_path / "report").read_text()
+    assert "## Branches" in md and "| what_if | parent @ 8 s |" in md and (tmp_path / "report" / "branches.png").is_file()
+    rows = {r["run"]: r for r in compare_branches(tmp_path / "what_if")["branches"]}
+    assert set(rows) == {"parent", "what_if", "somewhere_else"} - {"somewhere_else"}
+    assert rows["parent"]["pilot_inputs"] == [] and [p["name"] for p in rows["what_if"]["pilot_inputs"]] == \
+        ["control", "bank_trim_deg"]
+    for r in rows.values():  # the score is its stated formula
+        past = sum(r["time_past_limit_s"].values())
+        used = r["propellant"]["used_slug"] / r["propellant"]["start_slug"]
+        assert r["score"] == r["miss"]["miss_nm"] + 0.1 * past + 10.0 * used
+        assert r["peaks"]["Ts_R"]["value"] == max(_rows(tmp_path / r["run"] / "telemetry.csv")[1][:, head.index("Ts_R")])
 
     # bad input: one error line, exit 2, nothing written (the CLI's main, in this process: cheaper)
     early = tmp_path / "early.toml"

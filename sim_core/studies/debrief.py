@@ -77,7 +77,7 @@ def _time_past(t, y, lo, hi) -> float:
 
 def branch_metrics(run_dir) -> dict:
     """The debrief's row of one run folder (its telemetry.csv and journal.jsonl)."""
-    from sim_core.studies.report import read_telemetry
+    from sim_core.telemetry import read_telemetry
 
     run_dir = Path(run_dir)
     header = _header(run_dir)
@@ -148,39 +148,5 @@ def branch_table_md(rows: list[dict]) -> str:
     return "\n".join(lines)
 
 
-def report_branches(run_dir, out_dir, channels=("h_ft", "v_fps", "Ts_R", "nz_g", "qbar_psf", "bank_deg")):
-    """The branches' section of a run's report: (markdown text, overlaid time histories PNG), or
-    None when the run has no branches."""
-    from sim_core.studies.report import _plt, _save, read_telemetry
-
-    family = branch_family(run_dir)
-    if len(family) < 2:
-        return None
-    rows = [branch_metrics(d) for d in family]
-    plt = _plt()
-    fig, axs = plt.subplots(len(channels), 1, figsize=(9, 2.2 * len(channels)), sharex=True)
-    for d, r in zip(family, rows):
-        if "problem" in r:
-            continue
-        tel = read_telemetry(d / "telemetry.csv")
-        for ax, name in zip(axs, channels):
-            ax.plot(tel["t_s"], tel[name], lw=1.2, label=d.name)
-            if r["fork_t_s"] is not None:
-                ax.axvline(r["fork_t_s"], color="0.6", lw=0.6, ls=":")
-    for ax, name in zip(axs, channels):
-        v = C.BY_NAME[name]
-        for L in (v.limit_min, v.limit_max):
-            if L is not None:
-                ax.axhline(L, color="r", ls="--", lw=0.8)
-        ax.set_ylabel(name, fontsize=8)
-        ax.grid(alpha=0.3)
-    axs[0].legend(fontsize=7)
-    axs[-1].set_xlabel("time, s")
-    fig.suptitle(f"branches of {family[0].name}")
-    png = _save(fig, Path(out_dir) / "branches.png")
-    text = (f"{len(family)} branches (dotted lines: the forks). {SCORE_FORMULA}.\n\n" + branch_table_md(rows))
-    return text, png
-
-
 __all__ = ["LIMIT_CHANNELS", "PEAK_CHANNELS", "SCORE_FORMULA", "branch_family", "branch_metrics", "branch_table_md",
-           "compare_branches", "report_branches"]
+           "compare_branches"]

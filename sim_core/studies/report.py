@@ -25,11 +25,14 @@ from pathlib import Path
 
 import numpy as np
 
+from sim_core import variables as C
 from sim_core.digital.earth import WGS84_RE_FT
 from sim_core.studies.corridor_boundaries import TS_LIMIT_R, corridor_lines
 from sim_core.studies.howe_orbits import R_APOGEE_FT, apogees, energy_constraint, rk4_precision
+from sim_core.telemetry import read_telemetry  # noqa: F401 (public here too: the studies read it from here)
 
 FIG_DPI = 110
+
 
 
 def _plt():
@@ -68,15 +71,6 @@ def _write_md(out_dir, title, sections):
 # ------------------------------------------------------------------------------------------------
 # A batch folder
 # ------------------------------------------------------------------------------------------------
-
-def read_telemetry(path):
-    """A run's telemetry (telemetry.csv or .parquet) as {channel: array}; ``mode`` as zeros (the
-    plots do not use it)."""
-    from sim_core.tables import read_table
-
-    table = read_table(path, text_columns=("mode",))
-    return {name: (np.zeros(len(table)) if name == "mode" else table.columns[name]) for name in table.header}
-
 
 def _target_from(tel, radius_ft):
     """The target from the first row's range to go and bearing (spherical forward problem)."""
@@ -195,13 +189,45 @@ def report_run(run_dir, out_dir=None):
         ("Time histories", "", p2),
         ("Ground track", "The target is recovered from the first frame's range to go and bearing.", p3),
     ]
-    from sim_core.studies.debrief import report_branches
-
     branches = report_branches(run_dir, out)  # the flight's branches beside it (sim_core.branching), if any
     if branches is not None:
         sections.append(("Branches", *branches))
     md = _write_md(out, f"Run {name}", sections)
     return md
+
+
+def report_branches(run_dir, out_dir, channels=("h_ft", "v_fps", "Ts_R", "nz_g", "qbar_psf", "bank_deg")):
+    """The branches' section of a run's report (sim_core/studies/debrief.py compares them): (markdown text, overlaid time histories PNG), or
+    None when the run has no branches."""
+    from sim_core.studies.debrief import SCORE_FORMULA, branch_family, branch_metrics, branch_table_md
+
+    family = branch_family(run_dir)
+    if len(family) < 2:
+        return None
+    rows = [branch_metrics(d) for d in family]
+    plt = _plt()
+    fig, axs = plt.subplots(len(channels), 1, figsize=(9, 2.2 * len(channels)), sharex=True)
+    for d, r in zip(family, rows):
+        if "problem" in r:
+            continue
+        tel = read_telemetry(d / "telemetry.csv")
+        for ax, name in zip(axs, channels):
+            ax.plot(tel["t_s"], tel[name], lw=1.2, label=d.name)
+            if r["fork_t_s"] is not None:
+                ax.axvline(r["fork_t_s"], color="0.6", lw=0.6, ls=":")
+    for ax, name in zip(axs, channels):
+        v = C.BY_NAME[name]
+        for L in (v.limit_min, v.limit_max):
+            if L is not None:
+                ax.axhline(L, color="r", ls="--", lw=0.8)
+        ax.set_ylabel(name, fontsize=8)
+        ax.grid(alpha=0.3)
+    axs[0].legend(fontsize=7)
+    axs[-1].set_xlabel("time, s")
+    fig.suptitle(f"branches of {family[0].name}")
+    png = _save(fig, Path(out_dir) / "branches.png")
+    text = (f"{len(family)} branches (dotted lines: the forks). {SCORE_FORMULA}.\n\n" + branch_table_md(rows))
+    return text, png
 
 
 # ------------------------------------------------------------------------------------------------

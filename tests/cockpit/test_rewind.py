@@ -22,6 +22,15 @@ async def _status(c: Client, pred, timeout=10.0):
         await asyncio.sleep(0.1)
 
 
+class _Watcher(Client):
+    """The instructor, keeping every pushed status that shows a rewind in progress."""
+
+    def _dispatch(self, m):
+        if m.get("type") == "status" and m.get("rewinding"):
+            self.rewinding_seen = getattr(self, "rewinding_seen", []) + [m["rewinding"]]
+        return super()._dispatch(m)
+
+
 def _journal(path):
     return [json.loads(line) for line in path.read_text().splitlines()]
 
@@ -30,7 +39,7 @@ def test_rewind_fly_out_and_take_control(tmp_path):
     srv = ServerProcess(tmp_path / "runs")
     try:
         async def go():
-            inst = await Client.connect(srv.url("instructor", TOKEN))
+            inst = await _Watcher.connect(srv.url("instructor", TOKEN))
             pilot = await Client.connect(srv.url("pilot"))
             assert (await inst.request({"type": "time_scale", "value": 20}))["type"] == "ack"
             await press(inst, "OP")
@@ -78,6 +87,8 @@ def test_rewind_fly_out_and_take_control(tmp_path):
             assert "telemetry.parquet" in parent_bytes  # the parent was closed: its files written
             st = await _status(inst, lambda s: (s.get("branch") or {}).get("parent") == parent)
             assert st["branch"]["fork_t_s"] == dump["t_s"] and st["rewinding"] is None and st["mode"] == "HOLD"
+            seen = inst.rewinding_seen  # pushed while the core re-flew: the instant, with the progress
+            assert seen and seen[0]["t_s"] == dump["t_s"] and all(0.0 <= p["progress"] <= 1.0 for p in seen)
 
             # again, to the instant held at (between DUMPs): the hash the session had there
             r = await inst.request({"type": "rewind", "t_s": held_t})
@@ -121,6 +132,9 @@ def test_rewind_fly_out_and_take_control(tmp_path):
     header = _journal(runs / branch / "journal.jsonl")[0]
     assert header["branch"]["parent"] == parent
     for run_dir in sorted(runs.iterdir()):
-        r = replay(run_dir / "journal.jsonl", tmp_path / "replayed" / run_dir.name)
-        assert r.dumps_verified >= 1 and r.problem is None or "no end record" in (r.problem or ""), (run_dir, r)
+        r = replay(run_dir / "journal.jsonl", tmp_path / "replayed" / run_dir.name)  # raises at a mismatch
+        assert r.dumps_verified >= 1, (run_dir, r)
+        assert r.problem is None or r.problem.startswith("journal has no end record"), (run_dir, r)
+        forks = [e for e in _journal(run_dir / "journal.jsonl") if e["type"] == "fork"]
+        assert len(forks) == (run_dir.name != parent), run_dir  # each branch re-flew its fork's hash
     assert len(list(runs.iterdir())) == 3  # the parent, its branch, the replay's branch
