@@ -31,7 +31,7 @@ from sim_core.events import apply_event, describe_event
 from sim_core.dos.mode_control import ModeError
 from sim_core.dos.modes import EndReason, Mode
 from sim_core.dos.timing import TICKS_PER_S
-from sim_core.branching import ForkSource, fork, start_recording
+from sim_core.branching import ForkSource, check_instant, fork, start_recording
 from sim_core.executive import Executive
 from sim_core.keyframes import KeyframeStore
 from sim_core.recorder import Recorder, read_journal
@@ -851,6 +851,7 @@ class Core:
                 self.rewinding = {"t_s": float(t_s), "progress": round(float(p), 3)}
                 self._event("rewinding", dict(self.rewinding))
 
+        check_instant(source, t_s)  # a bad instant is refused before anyone is told of a rewind
         self.rewinding = {"t_s": float(t_s), "progress": 0.0}
         self._event("rewinding", dict(self.rewinding))
         try:
