@@ -99,14 +99,20 @@ def test_rewind_fly_out_and_take_control(tmp_path):
             await press(inst, "OP")
             await wait_mode(inst, "OP")
             assert (await pilot.request({"type": "slider", "name": "tdot_cmd", "value": -4.0}))["type"] == "ack"
-            await asyncio.sleep(0.6)
-            await press(inst, "HOLD")
-            await wait_mode(inst, "HOLD")
             st = await _status(inst, lambda s: (s.get("branch") or {}).get("recording"))
             branch = st["branch"]["id"]
+            await asyncio.sleep(0.6)
+            # rewound while flying: the branch's recording is closed there, the session stands in HOLD
+            now = (await inst.latest())["t_s"]
+            goal = round((held_t + now) / 2, 1)
+            r = await inst.request({"type": "rewind", "t_s": goal})
+            assert r["type"] == "ack" and r["result"]["mode"] == "HOLD" and goal <= r["result"]["t_s"] < goal + 1.0, r
+            assert r["result"]["branch"]["parent"] == branch
+            await wait_mode(inst, "HOLD")
             rec = await inst.request({"type": "recordings"})
             tree = {r["run"]: r for r in rec["tree"]}
             assert [c["run"] for c in tree[parent]["children"]] == [branch]
+            assert "telemetry.csv" in tree[parent]["children"][0]["files"]
 
             # take control of a replay of the parent, halfway
             assert (await inst.request({"type": "replay", "run": parent, "time_scale": 20}))["type"] == "ack"

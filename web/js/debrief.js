@@ -84,6 +84,7 @@
     const d = await r.json();
     branches = d.branches || [];
     $("[data-debrief-root]").textContent = d.root || run;
+    $("[data-debrief-root-name]").textContent = d.root || run;
     $("[data-score-formula]").textContent = d.score_formula || "";
     for (const b of branches) shown.add(b.run);
     renderTable();
