@@ -413,6 +413,7 @@ class LiveDriver(_Driver):
         self.generation += 1
         self.fault_message = None
         self.desired_scale = self.ex.time_scale
+        self._listing_seen = len(self.ex.listing)  # the re-flown print-out was typed before: not again
         self.after_slice()
         return {"t_s": self.ex.t_s, "tick": self.ex.tick, "frame": self.ex.frame, "mode": self.ex.mode.name,
                 "branch": self.branch, "keyframe_t_s": fk.keyframe_t_s, "dumps_verified": fk.dumps_verified,

@@ -132,3 +132,21 @@ def test_branch_journal_replays_alone_through_the_fork(tmp_path):
     assert r.executive.state_hash()[0] != ex.state_hash()[0]  # the branch flew otherwise
     assert (tmp_path / "parent" / "journal.jsonl").read_bytes() == parent_bytes
     assert replay(tmp_path / "parent" / "journal.jsonl").complete
+
+
+def test_the_digital_section_alone_forks_to_the_same_hash(tmp_path):
+    """run.model = "3dof" (no analog section): its keyframes restore the digital adapter's tick,
+    frame length and report flag too."""
+    from tests.executive.common import SHORT_3DOF
+
+    sc = scenario(SHORT_3DOF, dump_interval_s=2.0)
+    rec = Recorder(tmp_path / "parent", sc)
+    ex = Executive(sc, rec, keep_journal=False)
+    ex.keyframes = KeyframeStore(3.0)
+    ex.press("OP")
+    ex.advance_until(ticks(7.0))
+    digest, tick = ex.state_hash()[0], ex.tick
+    ex.advance_until(ticks(15.0))
+    rec.close()
+    fk = fork(_source(tmp_path, ex), 7.0)
+    assert fk.keyframe_t_s == 6.0 and fk.executive.tick == tick and fk.record["parent_state_sha256"] == digest
