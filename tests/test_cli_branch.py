@@ -18,7 +18,9 @@ from sim_core.replay import replay
 from sim_core.studies.debrief import compare_branches
 from sim_core.studies.report import report_dir
 
-from tests.executive.common import doc, to_toml
+from sim_core.batch import record_batch
+from sim_core.scenario import scenario_from_dict
+from tests.executive.common import doc
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -39,10 +41,8 @@ def _rows(path):
 
 
 def test_branch_verb(tmp_path, capsys):
-    scenario = tmp_path / "short.toml"
-    scenario.write_text(to_toml(doc(dump_interval_s=2.0)))
     parent = tmp_path / "parent"
-    assert _cli("batch", scenario, "--out", parent).returncode == 0
+    record_batch(scenario_from_dict(doc(dump_interval_s=2.0)), parent)  # the parent (in this process: cheaper)
     events = tmp_path / "what_if.toml"
     events.write_text('[[events]]\nt_s = 9.0\ncontrol = "manual"\n\n'
                       '[[events]]\nt_s = 9.0\ninput = "bank_trim_deg"\nvalue = 30.0\n')

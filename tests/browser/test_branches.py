@@ -45,8 +45,8 @@ def test_rewind_from_the_timeline_overlay_and_debrief(new_page, server, instruct
     instructor.press("HOLD")
     page.wait_for_function("document.querySelector('[data-branch]').textContent.includes('recording')", timeout=10000)
     page.click('[data-action="list-recordings"]')
-    page.wait_for_function(f"document.querySelector('[data-list=recordings] li[data-run=\"{parent}\"] ul li') !== null",
-                           timeout=10000)
+    page.wait_for_function(f"document.querySelector('[data-list=recordings] li[data-parent=\"{parent}\"][data-depth=\"1\"]')"
+                           " !== null", timeout=10000)
     page.wait_for_function("window.trfcs.plots.corridorPlot.branches && window.trfcs.plots.corridorPlot.branches.length >= 1"
                            " && window.trfcs.plots.corridorPlot.branches[0].pts.length > 10", timeout=10000)
     assert page.locator(f'[data-branch-toggle="{parent}"]').is_checked()

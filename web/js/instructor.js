@@ -575,24 +575,24 @@
       return;
     }
     ul.innerHTML = "";
-    // the recordings as a tree: each run with its branches (forks) nested under it
-    const add = (parentUl, run) => {
+    // the recordings as a tree: each run followed by its branches (forks), indented one step per
+    // generation (one item per run, so an item's text is its own run's)
+    const add = (parentUl, run, depth = 0) => {
       const id = typeof run === "string" ? run : run.run || run.name || run.id;
       const when = typeof run === "object" ? run.created_utc || (num(run.mtime) ? new Date(run.mtime * 1000).toISOString() : "") : "";
       const fork = typeof run === "object" && run.parent ? `branch at ${trfcs.fmt(run.fork_t_s, 1)} s` : "";
       const meta = typeof run === "object" ? [run.scenario, fork, String(when).replace("T", " ").slice(0, 19), num(run.journal_bytes) ? `${Math.round(run.journal_bytes / 1024)} kB journal` : ""].filter(Boolean).join(" · ") : "";
       const li = document.createElement("li");
       li.dataset.run = id;
-      li.innerHTML = `<div class="rec-name">${esc(id)}</div><div class="rec-meta">${esc(meta)}</div>
+      li.dataset.depth = String(depth);
+      if (run.parent) li.dataset.parent = run.parent;
+      li.style.setProperty("--depth", String(depth));
+      li.innerHTML = `<div class="rec-name">${depth ? "↳ " : ""}${esc(id)}</div><div class="rec-meta">${esc(meta)}</div>
         <div class="rec-act"><button type="button" class="btn small" data-replay="1">replay 1×</button><button type="button" class="btn small" data-replay="20">20×</button>
         <a class="btn small" data-debrief-run href="/debrief?run=${encodeURIComponent(id)}&token=${encodeURIComponent(client.token)}" target="_blank" rel="noopener">debrief</a></div>`;
       for (const b of li.querySelectorAll("[data-replay]")) b.addEventListener("click", () => client.send({ type: "replay", run: id, time_scale: Number(b.dataset.replay) }));
       parentUl.appendChild(li);
-      if (run.children && run.children.length) {
-        const sub = document.createElement("ul");
-        li.appendChild(sub);
-        for (const ch of run.children) add(sub, ch);
-      }
+      for (const ch of run.children || []) add(parentUl, ch, depth + 1);
     };
     for (const run of runs) add(ul, run);
   });
