@@ -145,11 +145,13 @@ class _Driver:
         ex = self.ex
         return min(ex.tick + slice_ticks, ex.boundary_at_or_after(ex.tick + 1))
 
+    service_arrival = True  # a replay arrives at an entry's boundary unserviced (ReplayDriver)
+
     def advance(self, target: int):
         if self.test_raise:
             self.test_raise = False
             raise RuntimeError("injected test exception")
-        self.ex.advance(target)
+        self.ex.advance(target, self.service_arrival)
 
     def idle(self):
         pass
@@ -468,6 +470,9 @@ class ReplayDriver(_Driver):
     slice at a time), checking every DUMP's state hash against the journal."""
 
     kind = "replay"
+    # arrive at the next entry's boundary without servicing it: its inputs and its DUMP follow in
+    # the journal's order (sim_core.replay.JournalPlayer)
+    service_arrival = False
 
     def __init__(self, journal_path: Path, time_scale: int, on_event, run_name: str = ""):
         header, entries, problem = read_journal(journal_path)
@@ -533,14 +538,6 @@ class ReplayDriver(_Driver):
         limit = self._limit()
         return target if limit is None else max(self.ex.tick + 1, min(target, limit))
 
-    def advance(self, target: int):
-        if self.test_raise:
-            self.test_raise = False
-            raise RuntimeError("injected test exception")
-        # arrive at the next entry's boundary without servicing it: its inputs and its DUMP follow
-        # in the journal's order (sim_core.replay.JournalPlayer)
-        self.ex.advance(target, service_arrival=False)
-
     def idle(self):
         if not self.paused:
             self._apply_due()
@@ -567,7 +564,7 @@ class ReplayDriver(_Driver):
                     if self.ex.tick >= self.ex.boundary_at_or_after(goal):
                         break
                     target = self.next_target(self.ex.boundary_at_or_after(goal) - self.ex.tick)
-                    self.ex.advance(target, service_arrival=False)
+                    self.ex.advance(target, self.service_arrival)
                 elif self.i >= len(self.entries):
                     break  # out of OP with nothing left to apply: the replay is over
         except Exception as exc:
