@@ -7,7 +7,7 @@ import time
 
 import pytest
 
-from conftest import SCREENSHOTS, TOKEN, Server, at_ic, open_pilot, save_artifact
+from tests.browser.browser_support import SCREENSHOTS, TOKEN, Server, at_ic, open_pilot, save_artifact
 
 METERS = ("temperature", "temperature_rate", "velocity", "acceleration", "pitch_damper", "yaw_damper", "bank_angle",
           "heading_angle", "elevator_trim", "range", "range_error", "cross_range", "cross_range_error", "altitude")

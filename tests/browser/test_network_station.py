@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import pytest
 
-from conftest import Server, WsClient, at_ic
+from tests.browser.browser_support import Server, WsClient, at_ic
 
 SECOND = "127.0.0.2"
 

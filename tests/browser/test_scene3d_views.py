@@ -7,7 +7,7 @@ from __future__ import annotations
 import math
 import time
 
-from conftest import SCREENSHOTS, free_port
+from tests.browser.browser_support import SCREENSHOTS, free_port
 from tools.scene3d_shots import wait_client
 
 from cockpit.pacing import LatestSlot

@@ -45,7 +45,9 @@ def test_scripted_instructor_session_to_the_end_of_the_entry(server):
         assert {"altitude_ft", "latitude_deg", "bogus"} <= set(refused.value.fields), refused.value.fields
         assert "altitude_ft" in refused.value.reason
         initial = dict(c.hello["session"]["initial"])
-        good = {**initial, "altitude_ft": initial["altitude_ft"] - 1000.0}
+        # a late-entry state, so that the flight to END takes ~20 s of wall time at 20x, not a
+        # whole entry's ~110 s (the session's path to END is the same from any state)
+        good = {**initial, "altitude_ft": 150000.0, "velocity_fps": 5000.0, "flight_path_deg": -2.0}
         assert c.tic(**good)["mode"] == "IC"
         at_ic = c.wait_until(mode="IC", timeout_s=10)
         assert abs(at_ic["h_ft"] - good["altitude_ft"]) < 1.0, at_ic["h_ft"]
@@ -63,7 +65,7 @@ def test_scripted_instructor_session_to_the_end_of_the_entry(server):
         for name, printed in dump["values"].items():  # the DUMP is the frozen frame, as printed
             assert abs(printed - held[name]) <= printed_tolerance(name, held[name]), (name, printed, held[name])
         c.press("OP")
-        end = c.wait_until(mode="END", timeout_s=400)  # the rest of the entry at 20x
+        end = c.wait_until(mode="END", timeout_s=400)  # the rest of the entry at 20x (generous: a loaded CI box)
         final = c.wait_dump(kind="final", timeout_s=30)
         # /api/status and status() answer the last status published (at most ~1 s old, issue 14):
         # the END frame can reach the client before the status that reports it
@@ -73,7 +75,7 @@ def test_scripted_instructor_session_to_the_end_of_the_entry(server):
             time.sleep(0.2)
             st = c.status()
     assert st["mode"] == "END" and st["end_reason"] in ("stop_altitude", "end_of_entry_velocity"), st["end_reason"]
-    assert end["t_s"] > 600.0 and end["h_ft"] < 150000.0, end
+    assert end["t_s"] > 100.0 and end["h_ft"] < good["altitude_ft"], end
     assert final["values"]["t_s"] == pytest.approx(end["t_s"], abs=1.0)
 
 
