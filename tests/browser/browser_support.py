@@ -84,6 +84,7 @@ class Server:
                         return self
             except OSError:
                 time.sleep(0.25)
+        self.stop()  # never leave a half-started server loading the rest of the run
         raise RuntimeError(f"server did not start in {timeout} s: {self.log_path.read_text()[-2000:]}")
 
     def stop(self):

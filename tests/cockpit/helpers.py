@@ -66,7 +66,9 @@ class ServerProcess:
             except httpx.HTTPError:
                 pass
             time.sleep(0.1)
-        raise RuntimeError("server did not start")
+        self.proc.kill()  # a server left running after a failed start would load the rest of the run
+        self.proc.wait()
+        raise RuntimeError(f"server did not start in 180 s (its log: {self.log_path})")
 
     def status(self) -> dict:
         return httpx.get(self.base + "/api/status", timeout=5).json()
