@@ -2,7 +2,7 @@
 
 * 3dof footprint entries per second per core at DLT 1 s: the nominal entry (alpha 35 deg held)
   over a fan of banks, flown serially in this process by the sweep's worker function
-  (``_fly_chunk``: the runs of a chunk fly as one vectorized fan, sim_core.digital.fan, then one
+  (``fly_chunk``: the runs of a chunk fly as one vectorized fan, sim_core.digital.fan, then one
   results row each), median of repeats; the fan kernel alone (``fly_fan``); and, for contrast,
   the runs one by one through ``run_batch`` (``fly_run``: what sweeps did before the fan, and
   still do when telemetry is kept).
@@ -38,7 +38,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from sim_core.studies.sweep import FAN_CHUNK, _fly_chunk, fly_run, spec_from_dict  # noqa: E402
+from sim_core.studies.sweep import FAN_CHUNK, fly_chunk, fly_run, spec_from_dict  # noqa: E402
 
 SEED_REPETITIVE_X = 80000.0
 CHUNK = FAN_CHUNK
@@ -58,7 +58,7 @@ def serial_fans(work):
     t0 = time.perf_counter()
     sim_s = 0.0
     for c in chunks(work):
-        sim_s += sum(row["end_time_s"] for _, row, _, _ in _fly_chunk(c, False))
+        sim_s += sum(row["end_time_s"] for _, row, _, _ in fly_chunk(c, False))
     return time.perf_counter() - t0, sim_s
 
 
@@ -93,19 +93,19 @@ def kernel_only(work):
 
 def pooled(work, workers):
     with ProcessPoolExecutor(max_workers=workers) as pool:
-        list(pool.map(_fly_chunk, [work[:2]] * workers, [False] * workers))  # warm every worker
+        list(pool.map(fly_chunk, [work[:2]] * workers, [False] * workers))  # warm every worker
         t0 = time.perf_counter()
         parts = chunks(work)
-        list(pool.map(_fly_chunk, parts, [False] * len(parts)))
+        list(pool.map(fly_chunk, parts, [False] * len(parts)))
         return time.perf_counter() - t0
 
 
 _COLD_SNIPPET = """
 import time
 t0 = time.perf_counter()
-from sim_core.studies.sweep import _fly_chunk, spec_from_dict
+from sim_core.studies.sweep import fly_chunk, spec_from_dict
 spec = spec_from_dict({"base": "nominal_3dof", "kind": "footprint", "footprint": {"bank_deg": [0.0, 30.0]}})
-_fly_chunk([(r.run_id, r.scenario) for r in spec.runs], False)
+fly_chunk([(r.run_id, r.scenario) for r in spec.runs], False)
 print(time.perf_counter() - t0)
 """
 

@@ -1,6 +1,6 @@
 """One schema per kind of input file, in one place (one module per kind), as pydantic models:
 types, units in the key names, ranges, unknown keys refused, finite numbers. The loaders
-(sim_core/scenario.py, vehicle.py, machine.py's load_trfcs, studies/sweep.py) validate through
+(sim_core/scenario.py, vehicle.py, machine.py's load_trfcs, studies/sweep_spec.py) validate through
 them; ``python run_sim.py schema KIND`` prints a kind's JSON Schema, and assets/schemas/ holds
 them for TOML editors (the ``#:schema`` line of each shipped file; tools/make_schemas.py writes
 them, a test checks they are up to date).
