@@ -10,7 +10,7 @@
     python run_sim.py optimize SPEC --out DIR [--workers N | --scheduler tcp://HOST:PORT] [--trials N] [--resume]
     python run_sim.py report RUN_DIR | SWEEP_DIR | STUDY_DIR [--out DIR]
     python run_sim.py report --study NAME --out DIR
-    python run_sim.py schema scenario|vehicle|trfcs|sweep   the JSON Schema of an input file kind
+    python run_sim.py schema scenario|vehicle|trfcs|sweep|optimize   the JSON Schema of an input file kind
 """
 
 from __future__ import annotations
@@ -192,7 +192,8 @@ def build_parser():
                         help="howe_rk4_precision, howe_energy_constraint, computing_delay, footprint, betts, trfcs")
     report.set_defaults(func=_report)
     schema = sub.add_parser("schema", help="print the JSON Schema (Draft 2020-12) of an input file kind")
-    schema.add_argument("kind", help="scenario, vehicle, trfcs (the control law; also control-law) or sweep")
+    schema.add_argument("kind", help="scenario, vehicle, trfcs (the control law; also control-law), sweep or "
+                                     "optimize (an optimization study spec)")
     schema.set_defaults(func=_schema)
     serve = sub.add_parser("serve", help="the real-time cockpit server (the default verb)")
     _add_serve_args(serve)

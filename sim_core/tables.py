@@ -63,9 +63,11 @@ def _diagnose(path, lines, header, kinds):
 
 
 def read_csv(path, *, text_columns=(), int_columns=(), comment: str | None = None, allow_torn_last_line=False,
-             required=()) -> Table:
+             required=(), as_text=False) -> Table:
     """A CSV table with a header line; every column float64 but ``text_columns`` (str) and
-    ``int_columns`` (int64). ``required``: column names that must be in the header."""
+    ``int_columns`` (int64). ``required``: column names that must be in the header.
+    ``as_text``: every column str, each cell as written (for a caller that writes the rows back
+    unchanged: the optimization study's resumable CSV files)."""
     import pyarrow as pa
     import pyarrow.csv as pc
 
@@ -85,7 +87,8 @@ def read_csv(path, *, text_columns=(), int_columns=(), comment: str | None = Non
     if missing or len(set(header)) != len(header):
         raise TableError(f"{path}: line {lines[0][0]}: header {','.join(header)!r} "
                          + (f"lacks {', '.join(missing)}" if missing else "repeats a column"))
-    kinds = {name: str if name in text_columns else int if name in int_columns else float for name in header}
+    kinds = {name: str if as_text or name in text_columns else int if name in int_columns else float
+             for name in header}
     types = {str: pa.string(), int: pa.int64(), float: pa.float64()}
     body = "\n".join(text for _, text in lines).encode() + b"\n"
     try:

@@ -20,6 +20,7 @@ from jsonschema import Draft202012Validator
 from sim_core.machine import load_trfcs
 from sim_core.scenario import ScenarioError, load_scenario, scenario_from_dict
 from sim_core.schemas import KINDS, json_schema
+from sim_core.studies import optimize
 from sim_core.studies.sweep import SweepError, load_spec, spec_from_dict
 from sim_core.vehicle import load_vehicle
 from tests.reference.toml_writer import to_toml
@@ -63,11 +64,16 @@ def _load_sweep(doc, tmp_path):
     return spec_from_dict(doc)
 
 
+def _load_optimize(doc, tmp_path):
+    return optimize.spec_from_dict(doc)
+
+
 GOOD = {
     "scenario": (lambda: _toml(ROOT / "assets/scenarios/nominal.toml"), _load_scenario, ScenarioError),
     "vehicle": (lambda: _toml(ROOT / "assets/vehicles/trfcs_glider.toml"), _load_vehicle, ValueError),
     "trfcs": (lambda: _toml(ROOT / "assets/trfcs.toml"), _load_trfcs, ValueError),
     "sweep": (lambda: _toml(ROOT / "assets/sweeps/grid_entry_corridor.toml"), _load_sweep, SweepError),
+    "optimize": (lambda: _toml(ROOT / "assets/optimize/corridor.toml"), _load_optimize, optimize.OptimizeError),
 }
 
 # (kind, what, key path in the document, value, the key path the message must name)
@@ -98,6 +104,14 @@ CASES = [
     ("sweep", "inf", ("grid", "initial.velocity_fps"), {"start": 23000.0, "stop": math.inf, "step": 100.0},
      'grid."initial.velocity_fps".stop'),
     ("sweep", "nan", ("grid", "initial.flight_path_deg", 1), math.nan, 'grid."initial.flight_path_deg"[1]'),
+    ("optimize", "unknown key", ("constraints", "max.rise_ft", "maximum"), 1.0, 'constraints."max.rise_ft".maximum'),
+    ("optimize", "wrong type", ("trials",), "30", "trials"),
+    ("optimize", "out of range", ("seed",), -1, "seed"),
+    ("optimize", "missing", ("objective", "minimize"), DELETE, "objective.minimize"),
+    ("optimize", "inf", ("parameters", "pitch.nz_limit_g", "high"), math.inf, 'parameters."pitch.nz_limit_g".high'),
+    ("optimize", "nan", ("penalty",), math.nan, "penalty"),
+    ("optimize", "unknown constraint key", ("constraints", "max.peak_Ts"), {"max": 1.0}, 'constraints."max.peak_Ts"'),
+    ("optimize", "out of range bound", ("constraints", "max.rise_ft", "scale"), 0.0, 'constraints."max.rise_ft".scale'),
 ]
 
 
@@ -193,7 +207,7 @@ def test_shipped_file_names_its_schema_and_validates(kind, path):
     errors = sorted(Draft202012Validator(json.loads(target.read_text())).iter_errors(_toml(path)), key=str)
     assert not errors, [e.message for e in errors]
     {"scenario": load_scenario, "vehicle": load_vehicle, "trfcs": lambda p: load_trfcs(str(p)),
-     "sweep": load_spec}[kind](path)
+     "sweep": load_spec, "optimize": optimize.load_spec}[kind](path)
 
 
 def test_json_schema_refuses_what_the_loader_refuses():
@@ -207,3 +221,23 @@ def test_json_schema_refuses_what_the_loader_refuses():
         bad = copy.deepcopy(doc)
         _set(bad, path, value)
         assert not v.is_valid(bad), path
+
+
+def test_optimize_table_keys_are_checked_by_the_loader_and_the_editor():
+    """A constraint's STAT.METRIC and a parameter's SECTION.KEY are keys of their tables: both the
+    loader and the JSON Schema (patternProperties, nothing else allowed) refuse a bad one."""
+    doc = _toml(ROOT / "assets/optimize/corridor.toml")
+    v = Draft202012Validator(json_schema("optimize"))
+    assert v.is_valid(doc)
+    for table, key, value, reason in (
+            ("constraints", "max.peak_Ts", {"max": 1.0}, "must be STAT.METRIC, STAT one of max, min"),
+            ("parameters", "pitch", {"low": 0.0, "high": 1.0}, "must be SECTION.KEY, SECTION.KEY[i] or SECTION.KEY[+]")):
+        bad = copy.deepcopy(doc)
+        bad[table][key] = value
+        assert not v.is_valid(bad), key
+        with pytest.raises(optimize.OptimizeError) as info:
+            optimize.spec_from_dict(bad)
+        quoted = f'"{key}"' if "." in key else key
+        assert len(info.value.problems) == 1, info.value.problems
+        assert info.value.problems[0].startswith(f"{table}.{quoted}: {reason}"), info.value.problems
+        assert info.value.problems[0].endswith(f"(got {key!r})"), info.value.problems

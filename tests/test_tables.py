@@ -82,3 +82,20 @@ def test_csv_and_parquet_of_a_run_read_the_same(tmp_path):
             assert a.tolist() == b.tolist() and "OP" in a.tolist()
         else:
             assert a.dtype == np.float64 and a.tobytes() == b.tobytes(), name
+
+
+def test_study_rows_keep_their_cells_as_written_and_refuse_a_malformed_row(tmp_path):
+    """The optimization study reads trials.csv / cases.csv through the same reader, as text (a
+    resumed study writes the rows back unchanged: "" stays "", 3 stays 3, not 3.0)."""
+    from sim_core.studies.optimize import read_rows
+
+    path = tmp_path / "cases.csv"
+    path.write_text('trial,case,end_reason,pitch_swings,ts_ratio_fixed\nfixed35,0,tf,3,\n'
+                    'baseline,1,"a, b",0,nan\n')
+    assert read_rows(path) == [
+        {"trial": "fixed35", "case": "0", "end_reason": "tf", "pitch_swings": "3", "ts_ratio_fixed": ""},
+        {"trial": "baseline", "case": "1", "end_reason": "a, b", "pitch_swings": "0", "ts_ratio_fixed": "nan"}]
+    assert read_rows(tmp_path / "not_there.csv") == []
+    path.write_text("trial,case\n0,1\n1\n")
+    with pytest.raises(TableError, match=r"cases\.csv: line 3: 1 cells, expected 2"):
+        read_rows(path)

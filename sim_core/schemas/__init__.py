@@ -1,9 +1,9 @@
 """One schema per kind of input file, in one place (one module per kind), as pydantic models:
 types, units in the key names, ranges, unknown keys refused, finite numbers. The loaders
-(sim_core/scenario.py, vehicle.py, machine.py's load_trfcs, studies/sweep_spec.py) validate through
-them; ``python run_sim.py schema KIND`` prints a kind's JSON Schema, and assets/schemas/ holds
-them for TOML editors (the ``#:schema`` line of each shipped file; tools/make_schemas.py writes
-them, a test checks they are up to date).
+(sim_core/scenario.py, vehicle.py, machine.py's load_trfcs, studies/sweep_spec.py,
+studies/optimize.py) validate through them; ``python run_sim.py schema KIND`` prints a kind's
+JSON Schema, and assets/schemas/ holds them for TOML editors (the ``#:schema`` line of each
+shipped file; tools/make_schemas.py writes them, a test checks they are up to date).
 
 A new kind is one model module and one line in KINDS.
 """
@@ -32,9 +32,10 @@ KINDS = {k.name: k for k in (
     Kind("trfcs", "control_law", "ControlLawFile", "a control-law design (assets/trfcs.toml)",
          ("assets/trfcs*.toml",)),
     Kind("sweep", "sweep", "SweepFile", "a sweep spec (assets/sweeps/)", ("assets/sweeps/*.toml",)),
-    # the optimization study spec (issue 11) goes here: Kind("optimization", "optimization", ...)
+    Kind("optimize", "optimize", "OptimizeFile", "an optimization study spec (assets/optimize/)",
+         ("assets/optimize/*.toml",)),
 )}
-ALIASES = {"control-law": "trfcs", "control_law": "trfcs"}
+ALIASES = {"control-law": "trfcs", "control_law": "trfcs", "optimization": "optimize"}
 
 
 def kind(name: str) -> Kind:

@@ -5,9 +5,9 @@ ranges, and the translation of pydantic's errors into the project's one-line mes
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Annotated, Any
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import BaseModel, ConfigDict, Field, StringConstraints, ValidationError, model_validator
 
 # strict: a TOML string or boolean is never read as a number (pydantic's lax mode would turn
 # "1.5" into 1.5 and true into 1); an integer is a number
@@ -30,8 +30,32 @@ def required(*, ge=None, gt=None, le=None, lt=None, description=None):
     """A number (or any field) the file must give."""
     return Field(..., ge=ge, gt=gt, le=le, lt=lt, description=description)
 
-# the names pydantic gives the branches of a tagged union (Tag); not keys of the file
-UNION_TAGS = {"list", "range", "name", "table"}
+
+
+def exactly_one(*names, message):
+    """A table's check that it gives exactly one of the keys ``names`` (``message`` if not):
+    assign it in the model's body, ``_one = exactly_one("max", "min", message=...)``."""
+    def check(self):
+        if sum(getattr(self, name) is not None for name in names) != 1:
+            raise ValueError(message)
+        return self
+    return model_validator(mode="after")(check)
+
+
+# pattern -> what a string that does not match must be (key_pattern's reasons)
+_PATTERN_REASONS = {}
+
+
+def key_pattern(pattern: str, reason_text: str):
+    """A string (a value, or a table's key) matching ``pattern``; one that does not is refused
+    with ``reason_text``."""
+    _PATTERN_REASONS[pattern] = reason_text
+    return Annotated[str, StringConstraints(pattern=pattern)]
+
+
+# the names pydantic gives the branches of a tagged union (Tag), and the mark of an error in a
+# table's key rather than its value; not keys of the file
+UNION_TAGS = {"list", "range", "name", "table", "[key]"}
 
 
 def key_path(loc) -> str:
@@ -97,6 +121,8 @@ def reason(error: dict) -> str:
         if lo is not None and lo == hi:
             return f"expected {lo} items, got {n}"
         return f"expected at least {lo} items, got {n}" if kind == "too_short" else f"expected at most {hi} items, got {n}"
+    if kind == "string_pattern_mismatch" and ctx.get("pattern") in _PATTERN_REASONS:
+        return f"{_PATTERN_REASONS[ctx['pattern']]} {got}"
     if kind in ("values_type", "base_type"):
         return f"{error['msg']} {got}"
     if kind in ("value_error", "assertion_error"):

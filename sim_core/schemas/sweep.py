@@ -10,7 +10,7 @@ from typing import Annotated, Any, Literal, Union
 
 from pydantic import Discriminator, Field, Tag, model_validator
 
-from sim_core.schemas.base import FileModel, number, required
+from sim_core.schemas.base import FileModel, exactly_one, number, required
 
 KINDS = ("footprint", "grid", "monte_carlo")
 MODELS = ("3dof", "hybrid")
@@ -74,11 +74,7 @@ class Law(FileModel):
     half_width: float = number(ge=0.0)
     mean: float = number()
 
-    @model_validator(mode="after")
-    def _one_width(self):
-        if (self.sigma is None) == (self.half_width is None):
-            raise ValueError("give sigma (normal) or half_width (uniform)")
-        return self
+    _one_width = exactly_one("sigma", "half_width", message="give sigma (normal) or half_width (uniform)")
 
 
 class MonteCarlo(FileModel):

@@ -42,21 +42,18 @@ from pathlib import Path
 
 import numpy as np
 
-from sim_core.scenario import ASSETS_DIR, ScenarioError, scenario_from_dict
+from sim_core.machine import load_trfcs, trfcs_path
+from sim_core.scenario import ASSETS_DIR
+from sim_core.schemas.base import validate
+from sim_core.schemas.optimize import METRICS, SAMPLERS, STATS, OptimizeFile  # noqa: F401 (public here too)
 from sim_core.studies import entry_claims
 from sim_core.studies.sweep import SweepError
 from sim_core.studies.sweep import spec_from_dict as sweep_spec_from_dict
+from sim_core.tables import read_csv
 
 OPTIMIZE_DIR = ASSETS_DIR / "optimize"
-STATS = ("max", "min", "mean", "spread", "p99")
-METRICS = ("rise_ft", "alpha_min_deg", "alpha_max_deg", "pitch_swings", "peak_Ts_R", "peak_nz_g", "peak_qbar_psf",
-           "final_rtg_nm", "final_crtg_nm", "miss_nm", "ts_ratio_fixed", "not_ended")
-SAMPLERS = ("tpe", "cmaes")
-TOP_KEYS = {"title", "trfcs", "seed", "trials", "sampler", "penalty", "parameters", "cases", "objective",
-            "constraints"}
 # the fixed entry "skips" when it climbs more than this after its first pull-out (the issue's bound)
 SKIP_FT = 1000.0
-_PARAM_RE = re.compile(r"^([A-Za-z_][\w.]*?)(?:\[(\d+|\+)\])?$")
 
 
 class OptimizeError(ValueError):
@@ -102,11 +99,6 @@ class OptimizeSpec:
 # ------------------------------------------------------------------------------------------------
 # The control-law file: reading a key, and writing a candidate with its comments kept
 # ------------------------------------------------------------------------------------------------
-
-def trfcs_file_path(name) -> Path:
-    name = str(name)
-    return Path(name) if name.endswith(".toml") else ASSETS_DIR / f"{name}.toml"
-
 
 def _lookup(doc, path):
     node = doc
@@ -175,74 +167,44 @@ def _rewrite_line(lines, section, key, value):
 # Spec parsing: every problem listed, nothing written
 # ------------------------------------------------------------------------------------------------
 
-def _number(x):
-    return not isinstance(x, bool) and isinstance(x, (int, float)) and math.isfinite(x)
-
-
-def _stat_metric(where, text, problems):
-    parts = str(text).split(".", 1)
-    if len(parts) != 2 or parts[0] not in STATS or parts[1] not in METRICS:
-        problems.append(f"{where}: must be STAT.METRIC, STAT one of {', '.join(STATS)}, METRIC one of "
-                        f"{', '.join(METRICS)} (got {text!r})")
-        return None
-    return parts[0], parts[1]
-
-
 def spec_from_dict(doc: dict, name="optimize", spec_dir: Path | None = None) -> OptimizeSpec:
-    problems = []
+    """Parse and check a spec: its schema (sim_core/schemas/optimize.py) first, then what needs
+    the control-law file and the cases' scenarios; every problem listed, nothing written."""
     if not isinstance(doc, dict):
         raise OptimizeError(["spec: must be a TOML table"])
-    for key in doc:
-        if key not in TOP_KEYS:
-            problems.append(f"{key}: unknown key ({', '.join(sorted(TOP_KEYS))})")
-    # the control-law file
+    f, problems = validate(OptimizeFile, doc)
+    # the control-law file (looked for even when the schema refuses, so both are said at once)
     trfcs_name = doc.get("trfcs", "trfcs")
-    path = trfcs_file_path(trfcs_name)
-    if not path.is_absolute() and spec_dir is not None and (spec_dir / path).is_file() and str(trfcs_name).endswith(".toml"):
-        path = spec_dir / path
     law, text = None, ""
-    if not path.is_file():
-        problems.append(f"trfcs: no control-law file {trfcs_name!r} (a name in assets/ or a .toml path)")
-    else:
-        text = path.read_text()
-        try:
-            law = tomllib.loads(text)
-        except tomllib.TOMLDecodeError as exc:
-            problems.append(f"trfcs: {path.name} is not valid TOML: {exc}")
-    seed, trials = doc.get("seed"), doc.get("trials")
-    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-        problems.append(f"seed: must be a whole number >= 0 (got {seed!r})")
-    if isinstance(trials, bool) or not isinstance(trials, int) or trials < 1:
-        problems.append(f"trials: must be a whole number >= 1 (got {trials!r})")
-    sampler = doc.get("sampler", "tpe")
-    if sampler not in SAMPLERS:
-        problems.append(f"sampler: must be one of {', '.join(SAMPLERS)} (got {sampler!r})")
-    penalty = doc.get("penalty", 1000.0)
-    if not _number(penalty) or penalty < 0:
-        problems.append(f"penalty: must be a number >= 0 (got {penalty!r})")
-    # parameters
+    if isinstance(trfcs_name, str):
+        path = trfcs_path(trfcs_name)
+        if not path.is_absolute() and spec_dir is not None and (spec_dir / path).is_file() and trfcs_name.endswith(".toml"):
+            path = spec_dir / path
+        if not path.is_file():
+            problems.append(f"trfcs: no control-law file {trfcs_name!r} (a name in assets/ or a .toml path)")
+        else:
+            text = path.read_text()
+            try:
+                law = tomllib.loads(text)
+            except tomllib.TOMLDecodeError as exc:
+                problems.append(f"trfcs: {path.name} is not valid TOML: {exc}")
+            else:
+                try:  # the design itself must pass the control-law schema, or no candidate would fly
+                    load_trfcs(str(path.resolve()))
+                except ValueError as exc:
+                    problems += [f"trfcs: {line}" for line in str(exc).splitlines()]
+    if f is None:
+        raise OptimizeError(problems)
+    # parameters: each a number, or a list, of the control-law file
     parameters = []
-    table = doc.get("parameters")
-    if not isinstance(table, dict) or not table:
-        problems.append("parameters: give at least one \"SECTION.KEY\" = {low = L, high = H}")
-        table = {}
-    for key, bounds in table.items():
+    for key, bounds in f.parameters.items():
         where = f"parameters.\"{key}\""
-        m = _PARAM_RE.match(key)
-        if not m:
-            problems.append(f"{where}: must be SECTION.KEY, SECTION.KEY[i] or SECTION.KEY[+]")
-            continue
-        dotted, index = m.group(1), m.group(2)
+        dotted, _, index = key.partition("[")
+        index = index.rstrip("]") or None
         ppath = tuple(dotted.split("."))
-        if not isinstance(bounds, dict) or set(bounds) != {"low", "high"} or not all(_number(bounds[k]) for k in bounds):
-            problems.append(f"{where}: must be a table {{low = L, high = H}} of two numbers")
-            continue
-        if not bounds["low"] < bounds["high"]:
-            problems.append(f"{where}: low must be below high (got {bounds['low']:g} .. {bounds['high']:g})")
-            continue
         if law is not None:
             current = _lookup(law, ppath)
-            if current is None or len(ppath) < 2:
+            if current is None:
                 problems.append(f"{where}: no key {dotted!r} in {path.name}")
                 continue
             if index is None and not _number(current):
@@ -256,64 +218,43 @@ def spec_from_dict(doc: dict, name="optimize", spec_dir: Path | None = None) -> 
                     problems.append(f"{where}: index {index} past the list's {len(current)} values")
                     continue
         parameters.append(Parameter(key, ppath, None if index is None else ("+" if index == "+" else int(index)),
-                                    float(bounds["low"]), float(bounds["high"])))
-    # objective and constraints
-    objective = None
-    obj = doc.get("objective")
-    if not isinstance(obj, dict) or set(obj) != {"minimize"}:
-        problems.append("objective: must be a table {minimize = \"STAT.METRIC\"}")
-    else:
-        objective = _stat_metric("objective.minimize", obj["minimize"], problems)
+                                    float(bounds.low), float(bounds.high)))
+    objective = tuple(f.objective.minimize.split("."))
     constraints = []
-    cons = doc.get("constraints", {})
-    if not isinstance(cons, dict):
-        problems.append("constraints: must be a table of \"STAT.METRIC\" = {max = X} or {min = X}")
-        cons = {}
-    for key, bound in cons.items():
-        where = f"constraints.\"{key}\""
-        sm = _stat_metric(where, key, problems)
-        if not isinstance(bound, dict) or len(set(bound) & {"max", "min"}) != 1 or set(bound) - {"max", "min", "scale"}:
-            problems.append(f"{where}: must be {{max = X}} or {{min = X}}, with an optional scale")
-            continue
-        kind = "max" if "max" in bound else "min"
-        value, scale = bound[kind], bound.get("scale", abs(bound[kind]) or 1.0)
-        if not _number(value) or not _number(scale) or scale <= 0:
-            problems.append(f"{where}: bound and scale must be numbers, scale > 0")
-            continue
-        if sm:
-            constraints.append((sm[0], sm[1], kind, float(value), float(scale)))
+    for key, bound in (f.constraints or {}).items():
+        kind = "max" if bound.max is not None else "min"
+        value = getattr(bound, kind)
+        scale = bound.scale if bound.scale is not None else (abs(value) or 1.0)
+        stat, metric = key.split(".")
+        constraints.append((stat, metric, kind, float(value), float(scale)))
     # the cases: a sweep spec's grid or Monte Carlo, flown as hybrid runs
     case_docs, case_inputs = [], []
-    cases = doc.get("cases")
-    if not isinstance(cases, dict):
-        problems.append("cases: give base = SCENARIO and a [cases.grid] or [cases.monte_carlo] table")
+    cases = doc["cases"]
+    family = "grid" if f.cases.grid is not None else "monte_carlo"
+    sweep_doc = {"title": f"{doc.get('title', name)}_case", "base": cases["base"], "kind": family,
+                 "model": "hybrid", family: cases[family]}
+    try:
+        sweep = sweep_spec_from_dict(sweep_doc, name=name, spec_dir=spec_dir)
+    except SweepError as exc:
+        for line in str(exc).splitlines():
+            problems.append(f"cases.{line}")
     else:
-        kinds = [k for k in ("grid", "monte_carlo") if k in cases]
-        extra = sorted(set(cases) - {"base", "grid", "monte_carlo"})
-        if extra:
-            problems.append(f"cases.{extra[0]}: unknown key (base, grid, monte_carlo)")
-        elif len(kinds) != 1:
-            problems.append("cases: give exactly one of [cases.grid] or [cases.monte_carlo]")
-        else:
-            sweep_doc = {"title": f"{doc.get('title', name)}_case", "base": cases.get("base"), "kind": kinds[0],
-                         "model": "hybrid", kinds[0]: cases[kinds[0]]}
-            try:
-                sweep = sweep_spec_from_dict(sweep_doc, name=name, spec_dir=spec_dir)
-            except SweepError as exc:
-                for line in str(exc).splitlines():
-                    problems.append(f"cases.{line}")
-            else:
-                case_docs = [r.doc for r in sweep.runs]
-                case_inputs = [r.inputs for r in sweep.runs]
-                for d in case_docs:
-                    if d.get("control", {}).get("mode", "auto") != "auto":
-                        problems.append("cases.base: the base scenario must fly the automatic TRFCS (control.mode auto)")
-                        break
+        case_docs = [r.doc for r in sweep.runs]
+        case_inputs = [r.inputs for r in sweep.runs]
+        for d in case_docs:
+            if d.get("control", {}).get("mode", "auto") != "auto":
+                problems.append("cases.base: the base scenario must fly the automatic TRFCS (control.mode auto)")
+                break
     if problems:
         raise OptimizeError(problems)
-    return OptimizeSpec(name=str(doc.get("title", name)), trfcs_path=path, trfcs_text=text, seed=seed,
-                        trials=trials, sampler=sampler, penalty=float(penalty), parameters=parameters,
-                        case_docs=case_docs, case_inputs=case_inputs, objective=objective, constraints=constraints)
+    return OptimizeSpec(name=str(f.title or name), trfcs_path=path, trfcs_text=text, seed=f.seed,
+                        trials=f.trials, sampler=f.sampler or "tpe", penalty=float(1000.0 if f.penalty is None else f.penalty),
+                        parameters=parameters, case_docs=case_docs, case_inputs=case_inputs, objective=objective,
+                        constraints=constraints)
+
+
+def _number(x):
+    return not isinstance(x, bool) and isinstance(x, (int, float)) and math.isfinite(x)
 
 
 def resolve_spec_path(path_or_name) -> Path:
@@ -469,11 +410,12 @@ def _write_csv(path, columns, rows):
 
 
 def read_rows(path):
-    """The rows of a study CSV (trials.csv, cases.csv) as dicts; none when it is not there yet."""
+    """The rows of a study CSV (trials.csv, cases.csv) as dicts of the cells as written (a resumed
+    study writes them back as they are); none when it is not there yet. A malformed row is an
+    error naming its line, never dropped (sim_core.tables)."""
     if not path.is_file():
         return []
-    with path.open(newline="") as fh:
-        return list(csv.DictReader(fh))
+    return read_csv(path, as_text=True).rows()
 
 
 def trial_columns(spec):
@@ -501,6 +443,8 @@ def run_study(spec: OptimizeSpec, out_dir, *, workers=None, scheduler=None, seri
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     out = Path(out_dir)
     budget = trials if trials is not None else spec.trials
+    if isinstance(budget, bool) or not isinstance(budget, int) or budget < 1:
+        raise OptimizeError([f"--trials: must be a whole number >= 1 (got {budget!r})"])
     db = out / "study.db"
     if out.exists() and not out.is_dir():
         raise OptimizeError([f"--out: {str(out)!r} exists and is not a folder"])
