@@ -201,6 +201,11 @@ def build_parser():
     return parser
 
 
+# the optional packages a verb may need (pyproject.toml's extras): without one, the verb says in
+# one line which extra to install
+EXTRAS = {"optuna": "optimize", "dask": "dask", "distributed": "dask", "pandas": "client", "jsbsim": "bench"}
+
+
 def main(argv=None):
     parser = build_parser()
     argv = sys.argv[1:] if argv is None else list(argv)
@@ -209,6 +214,13 @@ def main(argv=None):
     args = parser.parse_args(argv)
     try:
         return args.func(args)
+    except ModuleNotFoundError as exc:
+        extra = EXTRAS.get((exc.name or "").split(".")[0])
+        if extra is None:
+            raise
+        print(f"error: {argv[0]}: needs {exc.name}, which is not installed: pip install 'trfcs-sim[{extra}]' "
+              f"(in the checkout: pip install -e '.[{extra}]')", file=sys.stderr)
+        return 2
     except ValueError as exc:  # ScenarioError and the loaders' errors: one clear line per problem
         for line in str(exc).splitlines():
             print(f"error: {line}", file=sys.stderr)

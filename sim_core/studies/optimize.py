@@ -294,16 +294,23 @@ class CaseExecutor:
             return [entry_claims.fly_metrics(d) for d in docs]
         if self.scheduler is not None:
             if self._client is None:
-                try:
-                    from dask.distributed import Client
-                except ImportError:
-                    raise OptimizeError(["--scheduler: dask.distributed is not installed (pip install '.[dask]')"]) from None
+                Client = self.require_dask().Client
                 self._client = self.scheduler if not isinstance(self.scheduler, str) else Client(self.scheduler)
             futures = self._client.map(entry_claims.fly_metrics, docs, pure=False)
             return self._client.gather(futures)
         if self._pool is None:
             self._pool = ProcessPoolExecutor(max_workers=self.workers)
         return list(self._pool.map(entry_claims.fly_metrics, docs))
+
+    @staticmethod
+    def require_dask():
+        """dask.distributed, or an OptimizeError saying which extra to install (asked before the
+        study writes anything)."""
+        try:
+            import dask.distributed
+        except ImportError:
+            raise OptimizeError(["--scheduler: dask.distributed is not installed (pip install '.[dask]')"]) from None
+        return dask.distributed
 
     def close(self):
         if self._pool is not None:
@@ -450,6 +457,8 @@ def run_study(spec: OptimizeSpec, out_dir, *, workers=None, scheduler=None, seri
         raise OptimizeError([f"--out: {str(out)!r} exists and is not a folder"])
     if db.exists() and not resume:
         raise OptimizeError([f"--out: {str(out)!r} holds a study already; give --resume to continue it"])
+    if scheduler is not None and not serial:
+        CaseExecutor.require_dask()
     out.mkdir(parents=True, exist_ok=True)
     (out / "candidates").mkdir(exist_ok=True)
     (out / "spec.toml").write_text(_spec_echo(spec))

@@ -24,7 +24,7 @@ from pathlib import Path
 
 from sim_core.geometry import great_circle_point_rad, great_circle_ranges_nm
 from sim_core.schemas.sweep import KINDS, MAX_RUNS, MODELS, SweepFile
-from sim_core.studies.sweep_executors import FAN_CHUNK, fly_all, fly_chunk, fly_run
+from sim_core.studies.sweep_executors import FAN_CHUNK, fly_all, fly_chunk, fly_run, require_dask
 from sim_core.studies.sweep_results import (OUTPUT_COLUMNS, fan_result_row, read_header, read_results, result_row,
                                             row_cells, write_sorted)
 from sim_core.studies.sweep_spec import Run, SweepError, SweepSpec, load_spec, resolve_spec_path, spec_from_dict
@@ -56,6 +56,8 @@ def run_sweep(spec: SweepSpec, out_dir, *, workers: int | None = None, scheduler
     False an existing one is refused rather than overwritten.
     """
     out_dir = Path(out_dir)
+    if scheduler is not None and not serial:
+        require_dask()
     if out_dir.exists() and not out_dir.is_dir():
         raise SweepError(f"--out: {str(out_dir)!r} exists and is not a folder")
     out_dir.mkdir(parents=True, exist_ok=True)

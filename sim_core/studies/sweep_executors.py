@@ -91,11 +91,19 @@ def _iter_serial(work, keep_rows, chunk=FAN_CHUNK):
         yield from fly_chunk(c, keep_rows)
 
 
-def _iter_dask(work, keep_rows, scheduler, chunk):
+def require_dask():
+    """dask.distributed, or a SweepError saying which extra to install (run_sweep asks before it
+    writes anything)."""
     try:
-        from dask.distributed import Client, as_completed as dask_as_completed
+        import dask.distributed
     except ImportError:
         raise SweepError("--scheduler: dask.distributed is not installed (pip install '.[dask]')") from None
+    return dask.distributed
+
+
+def _iter_dask(work, keep_rows, scheduler, chunk):
+    distributed = require_dask()
+    Client, dask_as_completed = distributed.Client, distributed.as_completed
     client = scheduler if not isinstance(scheduler, str) else Client(scheduler)
     try:
         futures = [client.submit(fly_chunk, c, keep_rows, pure=False) for c in _chunks(work, chunk)]
