@@ -63,13 +63,11 @@ def software_version() -> dict:
     return info
 
 
-def asset_files(scenario) -> dict:
-    """The asset files a scenario's run reads (vehicle, control law, guidance profile,
-    atmosphere table) with the sha256 of each: the journal names the scenario by its TOML,
-    which names these files, so replay can tell when one has changed since the run."""
+def asset_paths(scenario) -> list:
+    """The asset files a scenario's run reads: vehicle, control law, guidance profile,
+    atmosphere table."""
     from sim_core.digital.atmosphere import ATMOSPHERE_TABLE_PATH
     from sim_core.machine import trfcs_path
-    from sim_core.resources import asset_key
     from sim_core.scenario import PROFILES_DIR
     from sim_core.vehicle import _resolve as resolve_vehicle
 
@@ -82,10 +80,40 @@ def asset_files(scenario) -> dict:
         paths.append(PROFILES_DIR / f"{scenario.profile}.csv")
     if scenario.atmosphere == "us1962":
         paths.append(ATMOSPHERE_TABLE_PATH)
-    out = {}
-    for path in paths:
-        path = Path(path)
-        out[asset_key(path)] = hashlib.sha256(path.read_bytes()).hexdigest() if path.is_file() else None
+    return [Path(p) for p in paths]
+
+
+def asset_files(scenario) -> dict:
+    """The asset files a scenario's run reads with the sha256 of each: the journal names the
+    scenario by its TOML, which names these files, so replay can tell when one has changed
+    since the run."""
+    from sim_core.resources import asset_key
+
+    return {asset_key(path): hashlib.sha256(path.read_bytes()).hexdigest() if path.is_file() else None
+            for path in asset_paths(scenario)}
+
+
+def without_schema_line(data: bytes) -> bytes:
+    """A TOML file's bytes without its first line when that is a ``#:schema`` directive (a
+    comment for TOML editors: the parsed file is the same)."""
+    return data.split(b"\n", 1)[1] if data.startswith(b"#:schema ") else data
+
+
+def changed_assets(scenario, recorded: dict) -> list:
+    """The names of the asset files the journal's header (``recorded``: name -> sha256) gives
+    that differ now. A file that only gained a ``#:schema`` first line since (the shipped files
+    did, with their schemas) is the same file to the run: not changed."""
+    from sim_core.resources import asset_key
+
+    out = []
+    for path in asset_paths(scenario):
+        name = asset_key(path)
+        if name not in recorded:
+            continue
+        data = path.read_bytes() if path.is_file() else None
+        digests = set() if data is None else {hashlib.sha256(d).hexdigest() for d in (data, without_schema_line(data))}
+        if recorded[name] not in (digests or {None}):
+            out.append(name)
     return out
 
 

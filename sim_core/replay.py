@@ -19,7 +19,7 @@ from pathlib import Path
 from sim_core.dos.mode_control import ModeError
 from sim_core.dos.timing import TICKS_PER_S
 from sim_core.dos.modes import Mode
-from sim_core.recorder import asset_files, read_journal
+from sim_core.recorder import changed_assets, read_journal
 from sim_core.scenario import scenario_from_dict
 
 INPUT_TYPES = ("button", "input", "control", "failure")
@@ -109,8 +109,7 @@ def replay(journal_path, out_dir=None) -> ReplayResult:
 
     header, entries, problem = read_journal(journal_path)
     scenario = journal_scenario(header, journal_path)
-    changed = [name for name, digest in asset_files(scenario).items()
-               if name in header.get("assets", {}) and header["assets"][name] != digest]
+    changed = changed_assets(scenario, header.get("assets", {}))
     changed_note = (f" (asset files changed since the run: {', '.join(changed)})" if changed else "")
     recorder = Recorder(out_dir, scenario) if out_dir is not None else None
     wall0 = time.perf_counter()

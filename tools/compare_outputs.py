@@ -27,6 +27,9 @@ import tempfile
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from sim_core.recorder import without_schema_line  # noqa: E402
 
 # wall-clock and checkout fields: they differ between any two runs of the same tree
 VOLATILE = {"wall_time_s", "times_real_time", "wall_s", "created_utc", "software", "last_wall_time_s"}
@@ -86,11 +89,6 @@ def _json_text(path: Path) -> str:
     return json.dumps(_clean(json.loads(path.read_text())), sort_keys=True, indent=1)
 
 
-def _without_directive(data: bytes) -> bytes:
-    """A TOML file's bytes without its first line when that is a ``#:schema`` directive."""
-    return data.split(b"\n", 1)[1] if data.startswith(b"#:schema ") else data
-
-
 def _asset_digests(header: dict) -> dict:
     """The journal names each asset file by its sha256. An asset that only gained a ``#:schema``
     line (a comment: the parsed file is the same) is named by the digest of the file without
@@ -101,7 +99,7 @@ def _asset_digests(header: dict) -> dict:
         if digest and path.is_file():
             data = path.read_bytes()
             if digest == hashlib.sha256(data).hexdigest():
-                digest = hashlib.sha256(_without_directive(data)).hexdigest()
+                digest = hashlib.sha256(without_schema_line(data)).hexdigest()
         out[key] = digest
     return out
 

@@ -193,3 +193,40 @@ def test_a_journal_with_an_ic_in_flight_replays(tmp_path):
     assert rep.returncode == 0, rep.stdout + rep.stderr
     dumps = [e for e in entries if e["type"] == "dump"]
     assert len(dumps) >= 2 and f"{len(dumps)} DUMP" in rep.stdout, rep.stdout
+
+
+def test_an_asset_that_only_gained_its_schema_line_is_not_changed(tmp_path):
+    """A journal recorded before the shipped files got their ``#:schema`` first line (a TOML
+    comment: what the run reads is the same) replays without "asset files changed"; any other
+    edit of the file is still reported. A short 3dof flight with the vehicle file a user's copy."""
+    import tomllib
+
+    from sim_core.batch import record_batch
+    from sim_core.recorder import changed_assets
+    from sim_core.replay import replay
+    from sim_core.resources import asset_key
+    from sim_core.scenario import scenario_from_dict
+    from tests.short_scenario import BASE_TOML
+
+    shipped = (ROOT / "assets" / "vehicles" / "trfcs_glider.toml").read_text()
+    assert shipped.startswith("#:schema ")
+    vehicle = tmp_path / "glider.toml"
+    vehicle.write_text(shipped.split("\n", 1)[1])  # as the file was before the directive
+    d = tomllib.loads(BASE_TOML)
+    d["vehicle"]["file"] = str(vehicle)
+    d["run"]["tf_s"] = 20.0
+    scenario = scenario_from_dict(d)
+    record_batch(scenario, tmp_path / "run")
+    header, _, _ = read_journal(tmp_path / "run" / "journal.jsonl")
+    key = asset_key(vehicle)
+    assert key in header["assets"]
+
+    vehicle.write_text(shipped)  # the directive added
+    assert changed_assets(scenario, header["assets"]) == []
+    result = replay(tmp_path / "run" / "journal.jsonl")
+    assert result.complete and result.problem is None, result.problem
+
+    vehicle.write_text(shipped + "# an edit\n")  # anything else: changed
+    assert changed_assets(scenario, header["assets"]) == [key]
+    result = replay(tmp_path / "run" / "journal.jsonl")
+    assert result.problem == f"asset files changed since the run: {key}"
