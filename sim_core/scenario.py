@@ -413,6 +413,17 @@ def resolve_scenario_path(path_or_name) -> Path:
     return resolve_toml_path(path_or_name, SCENARIOS_DIR, ScenarioError, "scenario")
 
 
+def naming_file(problems, what: str, path: Path) -> list[str]:
+    """A file's problems (lines, or an error's text) each prefixed with the file they are about:
+    "WHAT NAME: KEY: reason"."""
+    lines = str(problems).splitlines() if isinstance(problems, Exception) else list(problems)
+    return [f"{what} {Path(path).name}: {line}" for line in lines]
+
+
 def load_scenario(path_or_name) -> Scenario:
     path = resolve_scenario_path(path_or_name)
-    return scenario_from_dict(read_toml(path, "scenario", ScenarioError), name=path.stem)
+    doc = read_toml(path, "scenario", ScenarioError)
+    try:
+        return scenario_from_dict(doc, name=path.stem)
+    except ScenarioError as exc:
+        raise ScenarioError("\n".join(naming_file(exc, "scenario", path))) from None

@@ -43,7 +43,7 @@ from pathlib import Path
 import numpy as np
 
 from sim_core.machine import load_trfcs, trfcs_path
-from sim_core.scenario import ASSETS_DIR
+from sim_core.scenario import ASSETS_DIR, naming_file
 from sim_core.schemas.base import validate
 from sim_core.schemas.optimize import METRICS, SAMPLERS, STATS, OptimizeFile  # noqa: F401 (public here too)
 from sim_core.studies import entry_claims
@@ -272,8 +272,11 @@ def load_spec(path_or_name) -> OptimizeSpec:
     try:
         doc = tomllib.loads(path.read_text())
     except tomllib.TOMLDecodeError as exc:
-        raise OptimizeError([f"spec: {path.name} is not valid TOML: {exc}"]) from None
-    return spec_from_dict(doc, name=path.stem, spec_dir=path.parent)
+        raise OptimizeError([f"optimization spec {path.name}: not valid TOML: {exc}"]) from None
+    try:
+        return spec_from_dict(doc, name=path.stem, spec_dir=path.parent)
+    except OptimizeError as exc:
+        raise OptimizeError(naming_file(exc.problems, "optimization spec", path)) from None
 
 
 # ------------------------------------------------------------------------------------------------

@@ -29,7 +29,8 @@ from pathlib import Path
 import numpy as np
 
 from sim_core.resources import SWEEPS_DIR
-from sim_core.scenario import ScenarioError, read_toml, resolve_scenario_path, resolve_toml_path, scenario_from_dict
+from sim_core.scenario import (ScenarioError, naming_file, read_toml, resolve_scenario_path, resolve_toml_path,
+                               scenario_from_dict)
 from sim_core.schemas.base import validate
 from sim_core.schemas.sweep import KINDS, MAX_RUNS, SweepFile
 from sim_core.studies.sweep_results import OUTPUT_COLUMNS
@@ -253,4 +254,8 @@ def resolve_spec_path(path_or_name) -> Path:
 
 def load_spec(path_or_name) -> SweepSpec:
     path = resolve_spec_path(path_or_name)
-    return spec_from_dict(read_toml(path, "spec", SweepError), name=path.stem, spec_dir=path.parent)
+    doc = read_toml(path, "sweep spec", SweepError)
+    try:
+        return spec_from_dict(doc, name=path.stem, spec_dir=path.parent)
+    except SweepError as exc:
+        raise SweepError("\n".join(naming_file(exc, "sweep spec", path))) from None

@@ -71,8 +71,8 @@ minimize = "median.miss_nm"
     out = tmp_path / "out"
     assert run_sim.main(["optimize", str(spec), "--out", str(out), "--serial"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    keys = [line.split(":")[1].strip() for line in err]
-    assert all(line.startswith("error: ") for line in err), err
+    keys = [line.split(": ")[2] for line in err]
+    assert all(line.startswith("error: optimization spec bad.toml: ") for line in err), err
     for key in ("trfcs", "seed", "trials", "sampler", "colour", 'parameters."pitch.k_alpha_tdot_deg_per_R_s"',
                 "objective.minimize", 'constraints."max.nonsense"'):
         assert key in keys, (key, err)

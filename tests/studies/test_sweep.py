@@ -147,7 +147,7 @@ def test_cli_bad_spec_exits_2_and_writes_nothing(tmp_path):
     proc = subprocess.run([sys.executable, str(ROOT / "run_sim.py"), "sweep", str(spec), "--out", str(out)],
                           capture_output=True, text=True, timeout=120, cwd=ROOT)
     assert proc.returncode == 2
-    assert proc.stderr.startswith("error: run 1 (alpha_deg = 35, bank_deg = 200)")
+    assert proc.stderr.startswith("error: sweep spec bad.toml: run 1 (alpha_deg = 35, bank_deg = 200)")
     assert not out.exists()
 
 
