@@ -16,7 +16,7 @@ from sim_core.digital.atmosphere import ATM_EXPONENTIAL, ATM_NONE, ATM_US1962, l
 from sim_core.digital.earth import radius_from_seed_altitude_ft
 from sim_core.digital.heating import DEFAULT_EMISSIVITY, SEED_RADIATIVE_EXPONENT, SEED_RADIATIVE_K, SUTTON_GRAVES_BTU
 from sim_core.scenario import PROFILES_DIR, InitialConditions, Scenario
-from sim_core.vehicle import Vehicle, _resolve as _resolve_vehicle_path, load_vehicle, sphere_vehicle
+from sim_core.vehicle import Vehicle, load_vehicle, sphere_vehicle, vehicle_path
 
 _ATM_IDS = {"none": ATM_NONE, "us1962": ATM_US1962, "exponential": ATM_EXPONENTIAL}
 
@@ -53,7 +53,7 @@ def _load_vehicle_cached(name: str, path: str, mtime_ns: int) -> Vehicle:
 @functools.lru_cache(maxsize=64)
 def _vehicle_path(name: str, cwd: str) -> Path:
     # resolve() walks every folder of the path (realpath): once per name and working folder
-    return _resolve_vehicle_path(name).resolve()
+    return vehicle_path(name).resolve()
 
 
 def vehicle_for(scenario: Scenario) -> Vehicle:

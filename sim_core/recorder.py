@@ -69,11 +69,11 @@ def asset_paths(scenario) -> list:
     from sim_core.digital.atmosphere import ATMOSPHERE_TABLE_PATH
     from sim_core.machine import trfcs_path
     from sim_core.scenario import PROFILES_DIR
-    from sim_core.vehicle import _resolve as resolve_vehicle
+    from sim_core.vehicle import vehicle_path
 
     paths = []
     if scenario.vehicle.kind == "file":
-        paths.append(resolve_vehicle(scenario.vehicle.file))
+        paths.append(vehicle_path(scenario.vehicle.file))
     if scenario.model == "hybrid":
         paths.append(trfcs_path(scenario.control.get("trfcs", "trfcs")))
     if scenario.profile != "none":

@@ -270,8 +270,8 @@ def _vehicle_choice(veh: schema.Vehicle) -> VehicleChoice:
         raise ScenarioError(f"vehicle.{extra[0]}: does not go with a {vehicle.kind} vehicle")
     if vehicle.kind == "file":
         # resolve exactly as load_vehicle will, so a name that passes here also loads
-        from sim_core.vehicle import _resolve as resolve_vehicle_path
-        if not resolve_vehicle_path(vehicle.file).is_file():
+        from sim_core.vehicle import vehicle_path
+        if not vehicle_path(vehicle.file).is_file():
             raise ScenarioError(f"vehicle.file: unknown vehicle file {vehicle.file!r} (not in assets/vehicles/)")
     return vehicle
 

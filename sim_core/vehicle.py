@@ -131,7 +131,8 @@ def _breakpoints(source: str, key: str, xs) -> np.ndarray:
     return xs
 
 
-def _resolve(name_or_path) -> Path:
+def vehicle_path(name_or_path) -> Path:
+    """The vehicle file: assets/vehicles/NAME.toml for a bare name, the path for a path."""
     text = str(name_or_path)
     looks_like_path = isinstance(name_or_path, Path) or "/" in text or "\\" in text or text.endswith(".toml")
     return Path(text) if looks_like_path else VEHICLE_DIR / f"{text}.toml"
@@ -139,7 +140,7 @@ def _resolve(name_or_path) -> Path:
 
 def load_vehicle(name_or_path) -> Vehicle:
     """Load ``assets/vehicles/NAME.toml`` for a bare name, or the file at a path."""
-    path = _resolve(name_or_path)
+    path = vehicle_path(name_or_path)
     if not path.is_file():
         raise UnknownVehicleError(f"unknown vehicle file {path}")
     # the schema (pydantic) only to load a file: the fan's worker imports this module for the

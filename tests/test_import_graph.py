@@ -1,6 +1,7 @@
 """The house has no circles: the import graph of sim_core/ and cockpit/ (every import, those
 inside functions included, read with ast) has no cycle. A function-level import that closes a
-circle hides it from Python at load time, not from the structure."""
+circle hides it from Python at load time, not from the structure. Nor does a module reach into
+another's private helpers."""
 
 from __future__ import annotations
 
@@ -110,3 +111,24 @@ def test_low_level_modules_stay_low():
     g = graph()
     assert "sim_core.batch" not in g["cockpit.session"]
     assert not {"sim_core.prepare", "sim_core.scenario"} & g["sim_core.digital.fan"]
+
+
+def private_imports(root=ROOT, folders=("sim_core", "cockpit", "benchmarks", "tools")) -> list[str]:
+    """Every ``from PROJECT_MODULE import _name`` in the project's code: a module reaching into
+    another's private helper (what the benchmarks did with the sweep's ``_fly_chunk``)."""
+    out = []
+    for folder in folders:
+        for path in sorted((root / folder).rglob("*.py")):
+            for node in ast.walk(ast.parse(path.read_text(), filename=str(path))):
+                if isinstance(node, ast.ImportFrom) and node.level == 0 and (node.module or "").split(".")[0] in PACKAGES:
+                    out += [f"{path.relative_to(root)}: {node.module}.{a.name}" for a in node.names
+                            if a.name.startswith("_") and not a.name.startswith("__")]
+    return out
+
+
+def test_no_module_imports_another_modules_private_name(tmp_path):
+    assert private_imports() == []
+    # the check sees one
+    (tmp_path / "sim_core").mkdir()
+    (tmp_path / "sim_core" / "x.py").write_text("from sim_core.studies.sweep import _fly_chunk\n")
+    assert private_imports(tmp_path, ("sim_core",)) == ["sim_core/x.py: sim_core.studies.sweep._fly_chunk"]

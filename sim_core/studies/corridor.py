@@ -138,11 +138,11 @@ def main(argv=None):
               f"{r['max_lift_peak_nz_g']:5.2f}      {r['down_min_nm']:7.0f} .. {r['down_max_nm']:7.0f}      "
               f"{r['target_down_nm']:7.0f} / {r['target_cross_nm']:6.0f}   {r['target_reachable']}")
     if args.out:
-        from sim_core.studies.report import _plt, _save
+        from sim_core.studies.figures import pyplot, save_figure
 
         out = Path(args.out)
         out.mkdir(parents=True, exist_ok=True)
-        plt = _plt()
+        plt = pyplot()
         fig, ax = plt.subplots(figsize=(7, 5))
         for r in [r for r in rows if r["heading_deg"] == 0.0]:
             m = "^" if r["overshoot"] else ("v" if r["undershoot"] else "o")
@@ -152,7 +152,7 @@ def main(argv=None):
         ax.set_ylabel("flight-path angle, deg")
         ax.set_title("entry states: o inside, ^ overshoot, v undershoot; green: target in the footprint")
         ax.grid(alpha=0.3)
-        _save(fig, out / "corridor_states.png")
+        save_figure(fig, out / "corridor_states.png")
     return 0
 
 

@@ -27,28 +27,9 @@ import numpy as np
 
 from sim_core.digital.earth import WGS84_RE_FT
 from sim_core.studies.corridor_boundaries import TS_LIMIT_R, corridor_lines
+from sim_core.studies.figures import pyplot as _plt, save_figure as _save
 from sim_core.studies.howe_orbits import R_APOGEE_FT, apogees, energy_constraint, rk4_precision
 
-FIG_DPI = 110
-
-
-def _plt():
-    try:
-        import matplotlib
-    except ImportError:  # a base dependency; said in one line if an install left it out
-        raise ValueError("report: matplotlib is not installed (pip install -e . installs it)") from None
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
-def _save(fig, path):
-    fig.tight_layout()
-    fig.savefig(path, dpi=FIG_DPI)
-    _plt().close(fig)
-    return Path(path)
 
 
 def _write_md(out_dir, title, sections):
