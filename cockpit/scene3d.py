@@ -48,6 +48,7 @@ from cockpit.protocol import TRACK_CHANNELS, VIEWS  # the wire's names are the s
 from sim_core import variables as C
 from sim_core.analog.attitude import aero_angles, dcm_from_euler, quaternion_from_dcm, velocity_direction_ned
 from sim_core.digital.earth import WGS84_RE_FT
+from sim_core.geometry import ned_basis  # the scene's axes are Earth-fixed: north, east, down columns
 from sim_core.units import FT_PER_M
 
 CLOSE_VIEWS = ("chase", "cockpit", "orbit")
@@ -82,12 +83,6 @@ def heat_colour(ts_r: float) -> tuple[tuple[int, int, int], float]:
     u = min(1.0, max(0.0, (ts_r - 1000.0) / 2800.0))
     rgb = (int(120 + 135 * min(1.0, 1.6 * u)), int(20 + 200 * u * u), int(10 + 60 * u ** 3))
     return rgb, 0.9 * min(1.0, 1.5 * u)
-
-
-def ned_basis(lat: float, lon: float) -> np.ndarray:
-    """Columns: north, east, down in the Earth-fixed scene axes (geocentric latitude)."""
-    sl, cl, so, co = math.sin(lat), math.cos(lat), math.sin(lon), math.cos(lon)
-    return np.array([[-sl * co, -so, -cl * co], [-sl * so, co, -cl * so], [cl, 0.0, -sl]])
 
 
 def surface_point(lat: float, lon: float, h_ft: float = 0.0, exaggeration: float = 1.0) -> np.ndarray:

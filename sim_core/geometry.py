@@ -1,9 +1,9 @@
 """Great-circle geometry on the sphere of a run's Earth (its equatorial radius ``re_ft``, from
 the scenario's [earth]): downrange and crossrange along and across a start's great circle (the
-sweeps' results, the fan's turn count), the distance between two points (the predictor's miss
-distance) and the point at a range and bearing (the report's target). Latitudes geocentric,
-longitudes Earth-relative, headings from east toward north (the seed's sigma) unless named
-bearing (from north)."""
+sweeps' results, the fan's turn count), the local north-east-down directions (the 3D scene's
+attitude), the distance between two points (the predictor's miss distance) and the point at a
+range and bearing (the report's target). Latitudes geocentric, longitudes Earth-relative,
+headings from east toward north (the seed's sigma) unless named bearing (from north)."""
 
 from __future__ import annotations
 
@@ -14,13 +14,19 @@ import numpy as np
 from sim_core.units import FT_PER_NM
 
 
+def ned_basis(lat_rad, lon_rad) -> np.ndarray:
+    """The local north, east and down directions (columns) in Earth-fixed axes at a geocentric
+    latitude and longitude (radians)."""
+    sl, cl, so, co = math.sin(lat_rad), math.cos(lat_rad), math.sin(lon_rad), math.cos(lon_rad)
+    return np.array([[-sl * co, -so, -cl * co], [-sl * so, co, -cl * so], [cl, 0.0, -sl]])
+
+
 def great_circle_basis(lat_deg, lon_deg, heading_deg):
     """Unit start point p0 and start direction d (Earth-fixed) of a run's great circle: heading
     from east toward north (great_circle_ranges_nm measures along it)."""
-    la, lo, hd = math.radians(lat_deg), math.radians(lon_deg), math.radians(heading_deg)
-    p0 = np.array([math.cos(la) * math.cos(lo), math.cos(la) * math.sin(lo), math.sin(la)])
-    east = np.array([-math.sin(lo), math.cos(lo), 0.0])
-    north = np.array([-math.sin(la) * math.cos(lo), -math.sin(la) * math.sin(lo), math.cos(la)])
+    hd = math.radians(heading_deg)
+    basis = ned_basis(math.radians(lat_deg), math.radians(lon_deg))
+    north, east, p0 = basis[:, 0], basis[:, 1], -basis[:, 2]
     return p0, math.cos(hd) * east + math.sin(hd) * north
 
 
