@@ -64,38 +64,23 @@ class AtmosphereState(NamedTuple):
 
 
 def _read_table(path: Path) -> AtmosphereTable:
+    from sim_core.tables import TableError, read_csv  # the project's one CSV reader
+
     path = Path(path)
     try:
-        lines = path.read_text().splitlines()
-    except OSError as exc:
-        raise ValueError(f"atmosphere table {path}: cannot read ({exc})") from exc
-    body = [(k + 1, ln.strip()) for k, ln in enumerate(lines)
-            if ln.strip() and not ln.lstrip().startswith("#")]
-    if not body:
-        raise ValueError(f"atmosphere table {path}: no header line and no rows")
-    line_no, header = body[0]
-    names = tuple(s.strip() for s in header.split(","))
-    if names != CSV_COLUMNS:
-        raise ValueError(f"atmosphere table {path}: line {line_no}: header {','.join(names)!r}, "
+        table = read_csv(path, comment="#")
+    except TableError as exc:
+        raise ValueError(f"atmosphere table {exc}") from None
+    if table.header != CSV_COLUMNS:
+        raise ValueError(f"atmosphere table {path}: header {','.join(table.header)!r}, "
                          f"expected {','.join(CSV_COLUMNS)!r}")
-    rows = []
-    for line_no, text in body[1:]:
-        fields = text.split(",")
-        if len(fields) != len(CSV_COLUMNS):
-            raise ValueError(f"atmosphere table {path}: line {line_no}: {len(fields)} columns, "
-                             f"expected {len(CSV_COLUMNS)}")
-        try:
-            values = [float(s) for s in fields]
-        except ValueError:
-            raise ValueError(f"atmosphere table {path}: line {line_no}: "
-                             f"non-numeric value in {text!r}") from None
-        if not all(math.isfinite(v) for v in values):
-            raise ValueError(f"atmosphere table {path}: line {line_no}: non-finite value "
-                             f"in {text!r}")
-        rows.append(values)
-    if len(rows) < 2:
-        raise ValueError(f"atmosphere table {path}: {len(rows)} data rows, need at least 2")
-    data = np.array(rows, dtype=np.float64)
+    data = np.column_stack([table.columns[name] for name in CSV_COLUMNS]).astype(np.float64)
+    finite = np.isfinite(data).all(axis=1)
+    if not finite.all():
+        i = int(np.argmin(finite))
+        raise ValueError(f"atmosphere table {path}: data row {i}: non-finite value in {data[i].tolist()!r}")
+    if len(data) < 2:
+        raise ValueError(f"atmosphere table {path}: {len(data)} data rows, need at least 2")
     h_ft = data[:, 0]
     dh_ft = (h_ft[-1] - h_ft[0]) / (len(h_ft) - 1)
     if not dh_ft > 0.0:

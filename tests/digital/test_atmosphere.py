@@ -261,8 +261,9 @@ def test_loader_accepts_a_small_good_table(tmp_path):
      "not uniform"),
     ([HEADER] + GOOD_ROWS[:2] + GOOD_ROWS[3:], "not uniform"),  # a missing row
     (["h_ft,rho,beta_e_per_ft,a_fps,t_r,p_psf"] + GOOD_ROWS, "header"),
-    ([HEADER] + GOOD_ROWS[:2] + ["1000.0,0.04,-3e-5,1100,500"], "columns"),
-    ([HEADER] + GOOD_ROWS[:2] + ["1000.0,0.04,abc,1100,500,2000"], "non-numeric"),
+    # read by sim_core.tables: the line named (the file's line 1 is a comment, 2 the header)
+    ([HEADER] + GOOD_ROWS[:2] + ["1000.0,0.04,-3e-5,1100,500"], "line 5: 5 cells, expected 6"),
+    ([HEADER] + GOOD_ROWS[:2] + ["1000.0,0.04,abc,1100,500,2000"], "line 5: beta_e_per_ft = 'abc' is not a number"),
     ([HEADER] + GOOD_ROWS[:2] + ["1000.0,0.04,nan,1100,500,2000"], "non-finite"),
     ([HEADER] + GOOD_ROWS[:1], "at least 2"),
     ([HEADER] + GOOD_ROWS[::-1], "does not increase"),
