@@ -270,8 +270,8 @@ def _vehicle_choice(veh: schema.Vehicle) -> VehicleChoice:
         raise ScenarioError(f"vehicle.{extra[0]}: does not go with a {vehicle.kind} vehicle")
     if vehicle.kind == "file":
         # resolve exactly as load_vehicle will, so a name that passes here also loads
-        from sim_core.vehicle import _resolve as resolve_vehicle_path
-        if not resolve_vehicle_path(vehicle.file).is_file():
+        from sim_core.vehicle import vehicle_path
+        if not vehicle_path(vehicle.file).is_file():
             raise ScenarioError(f"vehicle.file: unknown vehicle file {vehicle.file!r} (not in assets/vehicles/)")
     return vehicle
 
@@ -413,6 +413,17 @@ def resolve_scenario_path(path_or_name) -> Path:
     return resolve_toml_path(path_or_name, SCENARIOS_DIR, ScenarioError, "scenario")
 
 
+def naming_file(problems, what: str, path: Path) -> list[str]:
+    """A file's problems (lines, or an error's text) each prefixed with the file they are about:
+    "WHAT NAME: KEY: reason"."""
+    lines = str(problems).splitlines() if isinstance(problems, Exception) else list(problems)
+    return [f"{what} {Path(path).name}: {line}" for line in lines]
+
+
 def load_scenario(path_or_name) -> Scenario:
     path = resolve_scenario_path(path_or_name)
-    return scenario_from_dict(read_toml(path, "scenario", ScenarioError), name=path.stem)
+    doc = read_toml(path, "scenario", ScenarioError)
+    try:
+        return scenario_from_dict(doc, name=path.stem)
+    except ScenarioError as exc:
+        raise ScenarioError("\n".join(naming_file(exc, "scenario", path))) from None
