@@ -11,7 +11,7 @@
     python run_sim.py optimize SPEC --out DIR [--workers N | --scheduler tcp://HOST:PORT] [--trials N] [--resume]
     python run_sim.py report RUN_DIR | SWEEP_DIR | STUDY_DIR [--out DIR]
     python run_sim.py report --study NAME --out DIR
-    python run_sim.py schema scenario|vehicle|trfcs|sweep   the JSON Schema of an input file kind
+    python run_sim.py schema scenario|vehicle|trfcs|sweep|optimize   the JSON Schema of an input file kind
 """
 
 from __future__ import annotations
@@ -227,12 +227,18 @@ def build_parser():
                         help="howe_rk4_precision, howe_energy_constraint, computing_delay, footprint, betts, trfcs")
     report.set_defaults(func=_report)
     schema = sub.add_parser("schema", help="print the JSON Schema (Draft 2020-12) of an input file kind")
-    schema.add_argument("kind", help="scenario, vehicle, trfcs (the control law; also control-law) or sweep")
+    schema.add_argument("kind", help="scenario, vehicle, trfcs (the control law; also control-law), sweep or "
+                                     "optimize (an optimization study spec)")
     schema.set_defaults(func=_schema)
     serve = sub.add_parser("serve", help="the real-time cockpit server (the default verb)")
     _add_serve_args(serve)
     serve.set_defaults(func=_serve)
     return parser
+
+
+# the optional packages a verb may need (pyproject.toml's extras): without one, the verb says in
+# one line which extra to install
+EXTRAS = {"optuna": "optimize", "dask": "dask", "distributed": "dask", "pandas": "client", "jsbsim": "bench"}
 
 
 def main(argv=None):
@@ -243,6 +249,13 @@ def main(argv=None):
     args = parser.parse_args(argv)
     try:
         return args.func(args)
+    except ModuleNotFoundError as exc:
+        extra = EXTRAS.get((exc.name or "").split(".")[0])
+        if extra is None:
+            raise
+        print(f"error: {argv[0]}: needs {exc.name}, which is not installed: pip install 'trfcs-sim[{extra}]' "
+              f"(in the checkout: pip install -e '.[{extra}]')", file=sys.stderr)
+        return 2
     except ValueError as exc:  # ScenarioError and the loaders' errors: one clear line per problem
         for line in str(exc).splitlines():
             print(f"error: {line}", file=sys.stderr)
