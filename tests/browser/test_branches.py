@@ -5,7 +5,7 @@ the debrief table of the two branches."""
 
 import time
 
-from tests.browser.conftest import TOKEN, at_ic
+from tests.browser.browser_support import TOKEN, at_ic
 
 
 def test_rewind_from_the_timeline_overlay_and_debrief(new_page, server, instructor):
