@@ -29,3 +29,9 @@ kernel = numba.njit(**OPTIONS)
 # array argument as its seven fields (and pays the error-status check); LLVM does not inline
 # them on its own (measured: the loop's calls to analog_rates and the like stayed calls)
 inline_kernel = numba.njit(**OPTIONS, inline="always")
+
+# the passes over many runs (sim_core.hybrid_fan) without numba's reference counting: they
+# allocate nothing and only borrow their arrays, and the counts numba keeps for the arrays the
+# inlined laws receive (not pruned where a law branches) are calls inside the loop, which stop
+# LLVM vectorizing it
+pass_kernel = numba.njit(**OPTIONS, _nrt=False)

@@ -1,11 +1,12 @@
 """Elementary functions in plain arithmetic, so that a loop calling them can become SIMD code.
 
 LLVM vectorizes a loop only if every operation in it has a vector form. sqrt and division do;
-libm's sin, cos, exp, log and pow do not (numba would need Intel's SVML, which this llvmlite
+libm's sin, cos, atan2, asin, exp, log and pow do not (numba would need Intel's SVML, which this llvmlite
 build lacks). These versions are written with multiplies, adds, floor and bit moves, each
 within about 2 ulp of libm over the ranges the flight kernels use (tests/test_vecmath.py
-measures it). They are for the loops over many runs (sim_core.digital.fan); the scalar
-kernels keep libm.
+measures it). They are for the loops over many runs (sim_core.digital.fan, sim_core.hybrid_fan) and for
+the analog step those loops share with the one-run machine (sim_core.analog.attitude: vatan2,
+vasin, vsincos), which must do the same arithmetic as the fan; the other scalar kernels keep libm.
 """
 
 import math
@@ -98,3 +99,42 @@ def vsincos(x):
     if q == 1.0 or q == 2.0:
         cos_x = -cos_x
     return sin_x, cos_x
+
+
+# Cephes' atan on [0, 0.66] (a rational function, 1e-16 relative) and its two reductions
+_ATAN_P = (-8.750608600031904122785e-01, -1.615753718733365076637e+01, -7.500855792314704667340e+01,
+           -1.228866684490136173410e+02, -6.485021904942025371773e+01)
+_ATAN_Q = (2.485846490142306297962e+01, 1.650270098316988542046e+02, 4.328810604912902668951e+02,
+           4.853903996359136964868e+02, 1.945506571482613964425e+02)
+_PIO4 = 0.7853981633974483
+_PIO2 = 1.5707963267948966
+_PI = 3.141592653589793
+_MOREBITS = 6.123233995736765886130e-17  # pi/2 - _PIO2
+
+
+@inline_kernel
+def vatan2(y, x):
+    """atan2(y, x) in (-pi, pi], NaN in NaN out; the sign of a zero is not kept (atan2(-0, -1)
+    is pi, not -pi), as jit's "nsz" allows anyway. Every branch is a select."""
+    ax, ay = abs(x), abs(y)
+    big = ax if ax > ay else ay
+    small = ay if ax > ay else ax
+    t = small / big if big > 0.0 else 0.0  # in [0, 1]
+    # Cephes' reduction for t above 0.66: atan t = pi/4 + atan((t - 1) / (t + 1))
+    reduce = t > 0.66
+    z = (t - 1.0) / (t + 1.0) if reduce else t
+    z2 = z * z
+    p = (((_ATAN_P[0] * z2 + _ATAN_P[1]) * z2 + _ATAN_P[2]) * z2 + _ATAN_P[3]) * z2 + _ATAN_P[4]
+    q = ((((z2 + _ATAN_Q[0]) * z2 + _ATAN_Q[1]) * z2 + _ATAN_Q[2]) * z2 + _ATAN_Q[3]) * z2 + _ATAN_Q[4]
+    a = z + z * (z2 * p / q)
+    a = (_PIO4 + (a + 0.5 * _MOREBITS)) if reduce else a  # atan t in [0, pi/4]
+    a = ((_PIO2 - a) + _MOREBITS) if ay > ax else a
+    a = (_PI - a) if x < 0.0 else a
+    a = -a if y < 0.0 else a
+    return a if (x == x and y == y) else x + y
+
+
+@inline_kernel
+def vasin(x):
+    """asin x for x in [-1, 1] (the caller clamps), as vatan2(x, sqrt((1 - x)(1 + x)))."""
+    return vatan2(x, math.sqrt((1.0 - x) * (1.0 + x)))

@@ -12,6 +12,7 @@ their rates from the same kinematics, so attitude and aerodynamic angles can nev
 import math
 
 from sim_core.jit import inline_kernel, kernel
+from sim_core.vecmath import vasin, vatan2
 
 
 @inline_kernel
@@ -95,7 +96,7 @@ def velocity_direction_ned(gamma, sigma):
     return cg * math.sin(sigma), cg * math.cos(sigma), -math.sin(gamma)
 
 
-@kernel
+@inline_kernel
 def _unbanked_axes(vn, ve, vd):
     """The wind frame's y and z axes at zero bank: y horizontal to the right, z below."""
     yn, ye = -ve, vn
@@ -151,15 +152,17 @@ def aero_angles_trig(c, vn, ve, vd):
                                vn, ve, vd)
 
 
-@kernel
+@inline_kernel
 def aero_angles_trig_of(c00, c01, c02, c10, c11, c12, c20, c21, c22, vn, ve, vd):
     """aero_angles_trig of the attitude given by its nine direction cosines (c_ij = c[i, j])."""
     u = c00 * vn + c10 * ve + c20 * vd
     v = c01 * vn + c11 * ve + c21 * vd
     w = c02 * vn + c12 * ve + c22 * vd
-    alpha = math.atan2(w, u)
+    # vatan2 and vasin (within 2 ulp of libm's): this runs in the analog step, which must
+    # compile to SIMD code in the many-run fan (sim_core.hybrid_fan) and be the same arithmetic alone
+    alpha = vatan2(w, u)
     sb = min(1.0, max(-1.0, v))
-    beta = math.asin(sb)
+    beta = vasin(sb)
     uw = math.sqrt(u * u + w * w)
     if uw > 1e-300:
         ca, sa = u / uw, w / uw
@@ -173,7 +176,7 @@ def aero_angles_trig_of(c00, c01, c02, c10, c11, c12, c20, c21, c22, vn, ve, vd)
     yn, ye, yd, zn, ze, zd = _unbanked_axes(vn, ve, vd)
     mu_y = wyn * zn + wye * ze + wyd * zd
     mu_x = wyn * yn + wye * ye + wyd * yd
-    mu = math.atan2(mu_y, mu_x)
+    mu = vatan2(mu_y, mu_x)
     mu_norm = math.sqrt(mu_x * mu_x + mu_y * mu_y)
     if mu_norm > 1e-300:
         cm, sm = mu_x / mu_norm, mu_y / mu_norm

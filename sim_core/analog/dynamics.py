@@ -33,8 +33,9 @@ from sim_core.analog import params as A
 from sim_core.analog import state as Y
 from sim_core.analog.attitude import aero_angles_trig_of, dcm_elements, euler_from_dcm
 from sim_core.analog.trfcs import N_SV, bank_command, clamp, lateral_commands, pitch_command, schedule_values
-from sim_core.dos.function_generator import fg1
+from sim_core.dos.function_generator import fg1_fixed
 from sim_core.jit import inline_kernel, kernel
+from sim_core.vecmath import vsincos
 
 
 @kernel
@@ -49,11 +50,14 @@ def _jet_torque(jets_mask, jet_moments, jet_flow):
     mx = my = mz = 0.0
     flow = 0.0
     for k in range(6):
-        if jets_mask & (1 << k):
-            mx += jet_moments[k, 0]
-            my += jet_moments[k, 1]
-            mz += jet_moments[k, 2]
-            flow += jet_flow[k]
+        # the loads outside the test, the sums as selects: no branch in the analog step (SIMD code
+        # in sim_core.hybrid_fan); a jet that is off adds nothing, as the branch did
+        on = (jets_mask >> k) & 1 != 0
+        m0, m1, m2, fk = jet_moments[k, 0], jet_moments[k, 1], jet_moments[k, 2], jet_flow[k]
+        mx = mx + m0 if on else mx
+        my = my + m1 if on else my
+        mz = mz + m2 if on else mz
+        flow = flow + fk if on else flow
     return mx, my, mz, flow
 
 
@@ -68,8 +72,8 @@ def analog_attitude(y, c, s):
     c[0, 0, s], c[0, 1, s], c[0, 2, s] = c00, c01, c02
     c[1, 0, s], c[1, 1, s], c[1, 2, s] = c10, c11, c12
     c[2, 0, s], c[2, 1, s], c[2, 2, s] = c20, c21, c22
-    cg, sg = math.cos(gamma), math.sin(gamma)
-    cs, ss = math.cos(sigma), math.sin(sigma)
+    sg, cg = vsincos(gamma)  # not libm's: see aero_angles_trig_of
+    ss, cs = vsincos(sigma)
     # attitude.velocity_direction_ned
     alpha, beta, mu, u_b, v_b, w_b, ca, sa, cb, sb, cm, sm = aero_angles_trig_of(
         c00, c01, c02, c10, c11, c12, c20, c21, c22, cg * ss, cg * cs, -sg)
@@ -199,7 +203,7 @@ def analog_controls(y, inp, ap, trim_alpha_deg, trim_de_deg, mu, alpha_cmd, mu_w
     de, da, dr = y[Y.Y_DE, s], y[Y.Y_DA, s], y[Y.Y_DR, s]
     mu_c = y[Y.Y_MU_CMD, s]
     elevator_stuck = inp[Y.I_ELEVATOR_STUCK, s] != 0.0
-    de_cmd = math.radians(fg1(math.degrees(alpha_cmd), trim_alpha_deg, trim_de_deg))
+    de_cmd = math.radians(fg1_fixed(math.degrees(alpha_cmd), trim_alpha_deg, trim_de_deg))
     # the roll loop follows a rate-limited bank command: rolling fast about the body axis at high
     # alpha throws the pitch axis about through the (Iz - Ix) R P coupling of eq. 43
     mu_c_dot = clamp((mu_wanted - mu_c) / ap[A.AP_MU_CMD_TAU_S, s], -ap[A.AP_MU_RATE_MAX, s], ap[A.AP_MU_RATE_MAX, s])

@@ -8,7 +8,7 @@ generator holds the end value, as a table-lookup unit with a bounded address doe
 
 import numpy as np
 
-from sim_core.jit import kernel
+from sim_core.jit import inline_kernel, kernel
 
 POINTS_PER_CURVE = 16
 CURVES_PER_TWO_VARIABLE_FUNCTION = 7
@@ -57,6 +57,34 @@ def fg2(x, p, xs, ps, curves):
     y_lo = lerp(curves[k, i], curves[k, i + 1], f)
     y_hi = lerp(curves[k + 1, i], curves[k + 1, i + 1], f)
     return lerp(y_lo, y_hi, g)
+
+
+@inline_kernel
+def segment_fixed(x, xs):
+    """segment(x, xs) for a curve of at most POINTS_PER_CURVE points, to the bit, without a data-
+    dependent loop or branch: the index counted over a fixed number of points, every branch a
+    select, so a loop over many runs that looks a curve up still becomes SIMD code
+    (sim_core.hybrid_fan). Beyond the last point the index stays, as min() keeps the load in
+    bounds."""
+    n = xs.shape[0]
+    last = n - 1
+    i = 0
+    for k in range(1, POINTS_PER_CURVE - 1):
+        xk = xs[min(k, last)]  # loaded unconditionally: a load under a branch stops LLVM vectorizing
+        i += 1 if (k < last) & (x >= xk) else 0
+    f = (x - xs[i]) / (xs[i + 1] - xs[i])
+    f = 0.0 if x <= xs[0] else f
+    f = 1.0 if x >= xs[last] else f
+    return i, f
+
+
+@inline_kernel
+def fg1_fixed(x, xs, ys):
+    """fg1 through segment_fixed: the same value to the bit, for a curve of up to 16 points."""
+    i, f = segment_fixed(x, xs)
+    y0, y1 = ys[i], ys[i + 1]
+    y = y0 + f * (y1 - y0)
+    return y1 if f == 1.0 else y
 
 
 def check_curve_breakpoints(name, xs):

@@ -7,7 +7,7 @@ a dead zone, and the seed's command-to-jet table (seed 001 Figure 17).
     yaw left + roll left: 1     yaw left + roll right: 5
 """
 
-from sim_core.jit import kernel
+from sim_core.jit import inline_kernel, kernel
 
 N_JETS = 6  # jets 1..6 of the seed's Figure 17
 
@@ -17,7 +17,7 @@ def jet_bit(jet_number):
     return 1 << (jet_number - 1)
 
 
-@kernel
+@inline_kernel
 def jets_for_commands(pitch, roll, yaw):
     """Bit mask of the jets (bit k-1 = jet k) for axis commands in {-1, 0, +1}."""
     mask = 0

@@ -1,0 +1,121 @@
+"""Benchmark of the hybrid fan (sim_core.hybrid_fan): the nominal automatic entry dispersed over
+N runs (1 ms analog step, 1965 fidelity), flown through the fan and, in the same run, K of them
+one by one through run_batch; the fan width's effect; cold (empty numba cache) and warm start
+of a fresh process.
+
+    python benchmarks/bench_hybrid_fan.py [--runs 64] [--one-by-one 4] [--widths 8,64] [--tf-s S]
+
+--tf-s shortens every run (default: the whole entry, to the end-of-entry speed). Runs/s/core
+are one process on one core; the aggregate times real time on both cores assumes the two
+cores scale linearly (the sweeps' process pool measured 1.85x on two: benchmarks/README.md).
+Measures; asserts nothing. The last line reads
+``hybrid fan: A runs/s/core; one by one: B runs/s/core; ratio R``.
+"""
+
+import argparse
+import copy
+import dataclasses
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from sim_core.batch import run_batch  # noqa: E402
+from sim_core.hybrid_fan import fly_hybrid_fan  # noqa: E402
+from sim_core.scenario import ScenarioError, read_toml, resolve_scenario_path, scenario_from_dict  # noqa: E402
+
+SEED_TIMES_REAL_TIME = 80_000.0  # seed 000: the hybrid's analog repetitive operation
+# the Monte Carlo example's dispersions (assets/sweeps/monte_carlo_nominal.toml), 1 sigma
+SIGMAS = {("initial", "flight_path_deg"): 0.05, ("initial", "velocity_fps"): 30.0, ("initial", "heading_deg"): 0.1,
+          ("dispersion", "density_scale"): 0.05, ("dispersion", "cl_scale"): 0.03, ("dispersion", "cd_scale"): 0.03,
+          ("dispersion", "tdot_sensor_bias_R_s"): 0.1}
+DEFAULTS = {("dispersion", "density_scale"): 1.0, ("dispersion", "cl_scale"): 1.0, ("dispersion", "cd_scale"): 1.0,
+            ("dispersion", "tdot_sensor_bias_R_s"): 0.0}
+
+COLD_SNIPPET = ("import time, sys; t0 = time.perf_counter(); sys.path.insert(0, {root!r}); "
+                "from sim_core.hybrid_fan import fly_hybrid_fan; from sim_core.scenario import load_scenario; "
+                "import dataclasses; sc = load_scenario('nominal'); "
+                "fly_hybrid_fan([dataclasses.replace(sc, tf_s=2.0)] * 2); print(time.perf_counter() - t0)")
+
+
+def dispersed_scenarios(n, tf_s=None, seed=1965):
+    base = read_toml(resolve_scenario_path("nominal"), "scenario", ScenarioError)
+    rng = np.random.default_rng(seed)
+    scenarios = []
+    for i in range(n):
+        doc = copy.deepcopy(base)
+        doc.setdefault("run", {})["analog_step_s"] = 0.001
+        doc["run"]["fidelity"] = "1965"
+        if tf_s is not None:
+            doc["run"]["tf_s"] = tf_s
+        for (section, key), sigma in SIGMAS.items():
+            centre = doc.get(section, {}).get(key, DEFAULTS.get((section, key), 0.0))
+            doc.setdefault(section, {})[key] = float(centre + sigma * rng.standard_normal())
+        scenarios.append(scenario_from_dict(doc, name=f"run{i}"))
+    return scenarios
+
+
+def fresh_process_start(cache_dir=None):
+    env = dict(os.environ)
+    if cache_dir is not None:
+        env["NUMBA_CACHE_DIR"] = cache_dir
+    out = subprocess.run([sys.executable, "-c", COLD_SNIPPET.format(root=str(ROOT))], env=env, check=True,
+                         capture_output=True, text=True, cwd=ROOT)
+    return float(out.stdout.strip().splitlines()[-1])
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--runs", type=int, default=64)
+    ap.add_argument("--one-by-one", type=int, default=4, help="runs flown one by one through run_batch")
+    ap.add_argument("--widths", default="8", help="extra fan widths to time (comma separated)")
+    ap.add_argument("--tf-s", type=float, default=None, help="shorten every run to this final time")
+    ap.add_argument("--no-cold", action="store_true", help="skip the fresh-process starts")
+    args = ap.parse_args()
+
+    scenarios = dispersed_scenarios(args.runs, args.tf_s)
+    if not args.no_cold:
+        with tempfile.TemporaryDirectory() as cache:
+            cold = fresh_process_start(cache)
+            warm = fresh_process_start(cache)
+        print(f"fresh process, first fan (2 runs of 2 s): cold {cold:.1f} s (empty numba cache), warm {warm:.1f} s")
+    fly_hybrid_fan([dataclasses.replace(scenarios[0], tf_s=2.0)])  # compiled (or loaded) here, not timed
+    run_batch(dataclasses.replace(scenarios[0], tf_s=2.0))
+
+    t0 = time.perf_counter()
+    ends = fly_hybrid_fan(scenarios)
+    fan_s = time.perf_counter() - t0
+    simulated_s = sum(end.end_time_s for end in ends)
+    fan_rate = len(scenarios) / fan_s
+    print(f"fan of {len(scenarios)}: {fan_s:.1f} s, {fan_rate:.3f} runs/s, {simulated_s / fan_s:,.0f}x real time "
+          f"(mean run {simulated_s / len(ends):.0f} s simulated)")
+    for width in (int(w) for w in args.widths.split(",") if w.strip()):
+        group = scenarios[:width]
+        t0 = time.perf_counter()
+        fly_hybrid_fan(group)
+        wall = time.perf_counter() - t0
+        print(f"fan of {len(group)}: {len(group) / wall:.3f} runs/s")
+
+    k = min(args.one_by_one, len(scenarios))
+    t0 = time.perf_counter()
+    for sc in scenarios[:k]:
+        run_batch(sc)
+    one_s = time.perf_counter() - t0
+    one_rate = k / one_s
+    print(f"one by one ({k} runs through run_batch): {one_s:.1f} s, {one_rate:.3f} runs/s")
+    aggregate = 2 * simulated_s / fan_s
+    print(f"aggregate on both cores (2 x one core): {aggregate:,.0f}x real time = "
+          f"{aggregate / SEED_TIMES_REAL_TIME:.3f} x the seed's 80,000x")
+    print(f"hybrid fan: {fan_rate:.3f} runs/s/core; one by one: {one_rate:.3f} runs/s/core; "
+          f"ratio {fan_rate / one_rate:.2f}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,523 @@
+"""Many full hybrid runs (digital + analog + DOS) flown in lockstep: the engine of the hybrid
+sweeps, Monte Carlo and optimization studies, which want one results row per run, not a
+telemetry row per frame.
+
+All runs of a fan share the machine's schedule (analog step, DLT, function-generator and PWM
+periods, converter bits, Howe's compensation: the machine configuration vector), the end tick,
+the vehicle's tables and the TRFCS's schedule; they differ in everything per run: the initial
+state, the target and guidance profile, the dispersions, the control mode and its inputs, the
+control-law parameters (the ``ap`` vector), and failures set at the start.
+
+The arithmetic is the one-run machine's, not a copy: the analog section's arrays are
+[quantity, run] and every pass calls sim_core.machine_kernel's per-run functions (frame_words,
+telemetry_row, frame_transfers, fg_sample, jet_duties, analog_step) and the analog's
+(analog_attitude and, through them, the TRFCS laws) on column s, as run_machine does on column 0.
+A change of the laws or a new entry in ``ap`` or ``y`` therefore reaches the fan with no code
+here. Each run's arithmetic reads only its own column, so a run gives the same row to the bit
+whatever else flies in its fan, and in whatever order; a run that ends (a stop, or a non-finite
+state) leaves the fan and the last flying run takes its column, so every pass stays one dense
+loop.
+
+Passes, per analog step: the attitude (sin, cos, atan2, asin of libm: scalar), then the analog
+step proper (rates, laws, actuators, AB2) as a separate loop that LLVM compiles to packed SIMD
+code; the function generator's sample (every 2 SM8) and the jets' duty cycles (every PWM
+period) are scalar passes of their own, the digital frame (every DLT) a scalar pass per run.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from sim_core import variables as C
+from sim_core.analog import params as A_
+from sim_core.analog import state as Y
+from sim_core.analog.dynamics import analog_attitude
+from sim_core.analog.trfcs import N_SV
+from sim_core.dos.modes import END_NONFINITE, END_RUNNING, END_TF, MODE_END, MODE_HOLD, MODE_OP
+from sim_core.dos.timing import TICKS_PER_S
+from sim_core.geometry import great_circle_basis
+from sim_core.jit import inline_kernel, kernel, pass_kernel
+from sim_core.machine_kernel import (D_NEXT_FRAME_TICK, D_NEXT_TELEMETRY_TICK, MC_ANALOG_TICKS, MC_BITS,
+                                     MC_FG_TICKS, MC_FRAME_TICKS, MC_HOWE, MC_MIN_PULSE_TICKS, MC_PIPELINE,
+                                     MC_PWM_TICKS, MC_STOP_ALTITUDE_FT, MC_STOP_VELOCITY_FPS, MC_TELEMETRY_TICKS,
+                                     N_D, analog_step, end_of_run, fg_sample, frame_transfers, frame_words,
+                                     jet_duties, telemetry_row)
+
+# the attitude's 16 values (analog_attitude), handed from the attitude pass to the step pass
+N_ATT = 16
+
+# The analog section's per-run arrays are row blocks of one flat array of LANES columns: a
+# block is viewed as [quantity, LANES] inside each pass, with the width a compile-time constant,
+# so LLVM sees every row a fixed distance from the others in one array and needs no run-time
+# overlap checks (with a row stride known only at run time it needs one per pair of rows, more
+# than it allows). A fan flies up to LANES runs; more fly as several fans.
+LANES = 64
+_BLOCKS = (("y", Y.N_Y), ("dy", Y.N_Y), ("dy_prev", Y.N_Y), ("w", Y.N_WORDS), ("f", Y.N_FG),
+           ("f_pending", Y.N_FG), ("inp", Y.N_INPUTS), ("ap", A_.N_AP), ("sv", N_SV), ("dos", N_D), ("c", 9),
+           ("out", Y.N_OUT), ("dy_now", Y.N_Y), ("att", N_ATT), ("ada", 3))
+_ROW0 = {}
+_r = 0
+for _name, _size in _BLOCKS:
+    _ROW0[_name] = _r
+    _r += _size
+N_ROWS = _r
+O_Y, O_DY, O_DYP, O_W, O_F, O_FP, O_INP, O_AP, O_SV, O_DOS, O_C, O_OUT, O_DYNOW, O_ATT, O_ADA = (
+    _ROW0[name] for name, _ in _BLOCKS)
+# after the rows, the step's read-only tables (the jets', the trim table: the same in every run),
+# so that its loads too lie a fixed distance from its stores and need no overlap check
+T_JET_MOMENTS = N_ROWS * LANES  # [6, 3]
+T_JET_FLOW = T_JET_MOMENTS + 18  # [6]
+T_TRIM_ALPHA = T_JET_FLOW + 6  # up to 16 points
+T_TRIM_DE = T_TRIM_ALPHA + 16
+N_FLAT = T_TRIM_DE + 16
+
+
+@inline_kernel
+def _block(A, row0, rows):
+    return A[row0 * LANES:(row0 + rows) * LANES].reshape((rows, LANES))
+
+
+@inline_kernel
+def _views(A):
+    """The blocks of the flat array A as [quantity, LANES] views (c as [3, 3, LANES])."""
+    return (_block(A, O_Y, Y.N_Y), _block(A, O_DY, Y.N_Y), _block(A, O_DYP, Y.N_Y), _block(A, O_W, Y.N_WORDS),
+            _block(A, O_F, Y.N_FG), _block(A, O_FP, Y.N_FG), _block(A, O_INP, Y.N_INPUTS), _block(A, O_AP, A_.N_AP),
+            _block(A, O_SV, N_SV), _block(A, O_DOS, N_D), A[O_C * LANES:(O_C + 9) * LANES].reshape((3, 3, LANES)),
+            _block(A, O_OUT, Y.N_OUT), _block(A, O_DYNOW, Y.N_Y), _block(A, O_ATT, N_ATT), _block(A, O_ADA, 3))
+
+
+@pass_kernel
+def _attitude_pass(n, A):
+    """Vector pass: the attitude of every run (analog_attitude)."""
+    y, dy, dy_prev, w, f, f_pending, inp, ap, sv, dos, c, out, dy_now, att, ada = _views(A)
+    for s in range(n):
+        a = analog_attitude(y, c, s)
+        # written out: a loop over the tuple's index compiles to a switch, which stops LLVM vectorizing
+        att[0, s], att[1, s], att[2, s], att[3, s] = a[0], a[1], a[2], a[3]
+        att[4, s], att[5, s], att[6, s], att[7, s] = a[4], a[5], a[6], a[7]
+        att[8, s], att[9, s], att[10, s], att[11, s] = a[8], a[9], a[10], a[11]
+        att[12, s], att[13, s], att[14, s], att[15, s] = a[12], a[13], a[14], a[15]
+
+
+@pass_kernel
+def _fg_pass(n, A, howe, bits, pipeline, fg_s, fg1_x, fg1_y, fg2_x, fg2_p, fg2_y):
+    """A function-generator sample of every run (two-variable table searches: a scalar pass)."""
+    y, dy, dy_prev, w, f, f_pending, inp, ap, sv, dos, c, out, dy_now, att, ada = _views(A)
+    for s in range(n):
+        fg_sample(s, att[0, s], y, w, f, f_pending, dos, howe, bits, pipeline, fg_s, fg1_x, fg1_y, fg2_x, fg2_p, fg2_y)
+
+
+@pass_kernel
+def _duties_pass(n, A):
+    """The jets' duty cycles of every run, at the start of a PWM period (a scalar pass)."""
+    y, dy, dy_prev, w, f, f_pending, inp, ap, sv, dos, c, out, dy_now, att, ada = _views(A)
+    for s in range(n):
+        jet_duties(y, w, out, ap, dos, s)
+
+
+@inline_kernel
+def _att_of(att, s):
+    return (att[0, s], att[1, s], att[2, s], att[3, s], att[4, s], att[5, s], att[6, s], att[7, s],
+            att[8, s], att[9, s], att[10, s], att[11, s], att[12, s], att[13, s], att[14, s], att[15, s])
+
+
+@pass_kernel
+def _step_pass(n, A, first, h, phase, pwm_period, min_pulse, n_trim):
+    """Vector pass: every run's analog step (the machine's analog_step: jets, rates, TRFCS,
+    actuators, AB2) at the attitude of the attitude pass."""
+    y, dy, dy_prev, w, f, f_pending, inp, ap, sv, dos, c, out, dy_now, att, ada = _views(A)
+    jet_moments = A[T_JET_MOMENTS:T_JET_MOMENTS + 18].reshape((6, 3))
+    jet_flow = A[T_JET_FLOW:T_JET_FLOW + 6]
+    trim_alpha_deg = A[T_TRIM_ALPHA:T_TRIM_ALPHA + n_trim]
+    trim_de_deg = A[T_TRIM_DE:T_TRIM_DE + n_trim]
+    for s in range(n):
+        analog_step(s, _att_of(att, s), first, h, phase, pwm_period, min_pulse, y, dy, dy_prev, w, f, inp, ap, sv,
+                    trim_alpha_deg, trim_de_deg, jet_moments, jet_flow, c, out, dos)
+
+
+# rows of the per-run trackers (T, [tracker, run]): peaks as batch.peaks_of takes them from the
+# telemetry rows (the first largest finite value, and its time), the rise after the first
+# pull-out, the propellant at the start, the unwrapped downrange of the last row
+PEAK_NAMES = ("Ts_R", "T_R", "nz_g", "qbar_psf", "qdot_btu_ft2s")
+PEAK_CHANNELS = (C.CH_TS_R, C.CH_T_R, C.CH_NZ_G, C.CH_QBAR_PSF, C.CH_QDOT_BTU_FT2S)
+N_PEAKS = 5
+T_PEAK_VALUE = 0  # .. +4: the peak's value as the batch reports it
+T_PEAK_CMP = 5  # .. +9: the value compared (-inf while no finite one was seen)
+T_PEAK_T_S = 10  # .. +14
+T_H_PREV2 = 15  # the altitudes of the last two rows, for the first minimum
+T_H_PREV = 16
+T_H_MIN = 17  # the first pull-out's altitude (NaN until found)
+T_H_MAX = 18  # the highest altitude since
+T_PROPELLANT0 = 19
+T_DOWNRANGE = 20
+T_ROWS = 21  # telemetry rows so far
+N_TRACK = 22
+
+
+@kernel
+def _track(s, row, T, p0, d0, started):
+    """The peaks, the rise after the first pull-out, the downrange: from run s's new telemetry row."""
+    t_s = row[C.CH_T_S]
+    first = T[T_ROWS, s] == 0.0
+    for i in range(N_PEAKS):
+        v = row[PEAK_CHANNELS[i]]
+        finite = math.isfinite(v)
+        if first:
+            T[T_PEAK_VALUE + i, s] = v
+            T[T_PEAK_T_S + i, s] = t_s
+            T[T_PEAK_CMP + i, s] = v if finite else -np.inf
+        elif finite and v > T[T_PEAK_CMP + i, s]:
+            T[T_PEAK_VALUE + i, s] = v
+            T[T_PEAK_T_S + i, s] = t_s
+            T[T_PEAK_CMP + i, s] = v
+    h = row[C.CH_H_FT]
+    k = T[T_ROWS, s]
+    if math.isnan(T[T_H_MIN, s]):
+        # the first row i >= 1 with h[i] <= h[i - 1] and h[i] < h[i + 1], i + 1 being this row
+        if k >= 2.0 and T[T_H_PREV, s] <= T[T_H_PREV2, s] and T[T_H_PREV, s] < h:
+            T[T_H_MIN, s] = T[T_H_PREV, s]
+            T[T_H_MAX, s] = T[T_H_PREV, s]
+    if not math.isnan(T[T_H_MIN, s]) and h > T[T_H_MAX, s]:
+        T[T_H_MAX, s] = h
+    T[T_H_PREV2, s] = T[T_H_PREV, s]
+    T[T_H_PREV, s] = h
+    if first:
+        T[T_PROPELLANT0, s] = row[C.CH_PROPELLANT_SLUG]
+    # downrange along the start's great circle, unwrapped row to row (the batch's np.unwrap)
+    lat, lon = math.radians(row[C.CH_LAT_DEG]), math.radians(row[C.CH_LON_DEG])
+    c = math.cos(lat)
+    px, py, pz = c * math.cos(lon), c * math.sin(lon), math.sin(lat)
+    a = math.atan2(px * d0[0, s] + py * d0[1, s] + pz * d0[2, s], px * p0[0, s] + py * p0[1, s] + pz * p0[2, s])
+    if not first:
+        a += 2.0 * math.pi * math.floor((T[T_DOWNRANGE, s] - a) / (2.0 * math.pi) + 0.5)
+    T[T_DOWNRANGE, s] = a
+    T[T_ROWS, s] = k + 1.0
+
+
+@kernel
+def _move_run(src, dst, A, X, U, P, DWORK, DAUX, ROWS, LAST, PROF, T, p0, d0, run, tel_slot):
+    """Column (or row) src to dst in every per-run array."""
+    for i in range(N_ROWS):
+        A[i * LANES + dst] = A[i * LANES + src]
+    for i in range(X.shape[1]):
+        X[dst, i] = X[src, i]
+    for i in range(U.shape[1]):
+        U[dst, i] = U[src, i]
+    for i in range(P.shape[1]):
+        P[dst, i] = P[src, i]
+    for k in range(DWORK.shape[1]):
+        for i in range(DWORK.shape[2]):
+            DWORK[dst, k, i] = DWORK[src, k, i]
+    for i in range(DAUX.shape[1]):
+        DAUX[dst, i] = DAUX[src, i]
+    for i in range(ROWS.shape[1]):
+        ROWS[dst, i] = ROWS[src, i]
+        LAST[dst, i] = LAST[src, i]
+    for k in range(PROF.shape[1]):
+        for i in range(PROF.shape[2]):
+            PROF[dst, k, i] = PROF[src, k, i]
+    for i in range(T.shape[0]):
+        T[i, dst] = T[i, src]
+    for i in range(3):
+        p0[i, dst] = p0[i, src]
+        d0[i, dst] = d0[i, src]
+    run[dst] = run[src]
+    tel_slot[dst] = tel_slot[src]
+
+
+@kernel
+def fly_fan_kernel(tick, end_tick, mc, A, n_trim, X, U, P, DWORK, DAUX, ROWS, LAST, PROF, T, p0, d0, run,
+                   atm_h0_ft, atm_dh_ft, atm_columns, fg1_x, fg1_y, fg2_x, fg2_p, fg2_y,
+                   sched, trim_alpha_deg, trim_de_deg, jet_moments, jet_flow,
+                   end_reason, end_tick_out, end_row, end_track, tel_every, tel_slot, tel_rows, tel_count):
+    """Fly the N <= LANES runs from ``tick`` (every run at IC, none started) to ``end_tick`` or
+    their stops. The analog arrays are the row blocks of the flat A (_BLOCKS; run s in column s:
+    columns move as runs end; the step's tables after them); the digital ones [run, quantity];
+    PROF [run, 3, points]: each run's guidance profiles.
+    Writes, by the run's original index ``run[s]``: end_reason, end_tick_out, end_row (its last
+    telemetry row, mode END, or HOLD for a non-finite state, as the executive leaves it) and
+    end_track (T's column at the end). Runs with tel_slot[s] >= 0 record every tel_every-th
+    telemetry row into tel_rows[slot] (tel_count[slot] of them). Returns the runs still flying
+    (0: all ended)."""
+    Yf, DY, DYP, W, F, FP, INP, AP, SV, DOS, Cf, OUT, DYNOW, ATT, ADA = _views(A)
+    n = X.shape[0]
+    analog_ticks = int(mc[MC_ANALOG_TICKS])
+    frame_ticks = int(mc[MC_FRAME_TICKS])
+    fg_ticks = int(mc[MC_FG_TICKS])
+    telemetry_ticks = int(mc[MC_TELEMETRY_TICKS])
+    pwm_ticks = int(mc[MC_PWM_TICKS])
+    bits = int(mc[MC_BITS])
+    howe = mc[MC_HOWE] != 0.0
+    pipeline = mc[MC_PIPELINE] != 0.0
+    h = analog_ticks / TICKS_PER_S
+    pwm_period = mc[MC_PWM_TICKS]
+    min_pulse = mc[MC_MIN_PULSE_TICKS]
+    stop_h, stop_v = mc[MC_STOP_ALTITUDE_FT], mc[MC_STOP_VELOCITY_FPS]
+    # the schedule is the same in every run (no events): kept once, as the machine keeps it in dos
+    next_frame = DOS[D_NEXT_FRAME_TICK, 0]
+    next_telemetry = DOS[D_NEXT_TELEMETRY_TICK, 0]
+    done = np.zeros(n, dtype=np.int64)
+    for s in range(n):
+        end_reason[run[s]] = END_RUNNING
+    started = 0
+    fg_phase = tick % fg_ticks
+    pwm_phase = tick % pwm_ticks
+    while tick < end_tick and n > 0:
+        if tick >= next_frame:
+            telemetry_due = tick >= next_telemetry
+            next_frame = tick + frame_ticks
+            if telemetry_due:
+                next_telemetry = tick + telemetry_ticks
+            t_s = tick / TICKS_PER_S
+            for s in range(n):
+                row = ROWS[s]
+                frame_words(s, t_s, X[s], U[s], P[s], DWORK[s], DAUX[s], atm_h0_ft, atm_dh_ft, atm_columns, fg2_x,
+                            fg2_p, fg2_y, PROF[s, 0], PROF[s, 1], PROF[s, 2], row, Yf, W, AP, sched, SV, bits)
+                att = analog_attitude(Yf, Cf, s)
+                ADA[0, s], ADA[1, s], ADA[2, s] = att[0], att[1], att[2]
+                done[s] = 0
+                if telemetry_due:
+                    telemetry_row(s, started, att[0], Yf, W, F, FP, INP, AP, sched, trim_alpha_deg, trim_de_deg,
+                                  DOS, jet_moments, jet_flow, Cf, DYNOW, OUT, fg1_x, fg1_y, fg2_x, fg2_p, fg2_y, row,
+                                  float(MODE_OP))
+                    _track(s, row, T, p0, d0, started)
+                    for i in range(row.shape[0]):
+                        LAST[s, i] = row[i]
+                    slot = tel_slot[s]
+                    if slot >= 0 and int(T[T_ROWS, s] - 1.0) % tel_every == 0 and tel_count[slot] < tel_rows.shape[1]:
+                        for i in range(row.shape[0]):
+                            tel_rows[slot, tel_count[slot], i] = row[i]
+                        tel_count[slot] += 1
+                    reason = end_of_run(row, started, stop_h, stop_v)
+                    if reason != END_RUNNING:
+                        done[s] = reason
+            # the runs that ended leave; the last flying run takes each one's place
+            s = n - 1
+            while s >= 0:
+                if done[s] != 0:
+                    r = run[s]
+                    end_reason[r] = done[s]
+                    end_tick_out[r] = tick
+                    for i in range(LAST.shape[1]):
+                        end_row[r, i] = LAST[s, i]
+                    end_row[r, C.CH_MODE] = MODE_HOLD if done[s] == END_NONFINITE else MODE_END
+                    for i in range(T.shape[0]):
+                        end_track[r, i] = T[i, s]
+                    n -= 1
+                    if s != n:
+                        _move_run(n, s, A, X, U, P, DWORK, DAUX, ROWS, LAST, PROF, T, p0, d0, run, tel_slot)
+                        done[s] = done[n]
+                s -= 1
+            if n == 0:
+                break
+            frame_s = frame_ticks / TICKS_PER_S
+            for s in range(n):
+                frame_transfers(s, ADA[0, s], ADA[1, s], ADA[2, s], howe, bits, frame_s, DOS, X[s], U[s], P[s],
+                                atm_h0_ft, atm_dh_ft, atm_columns, fg2_x, fg2_p, fg2_y, DWORK[s], DAUX[s])
+
+        # run_machine's step, pass by pass: attitude, function generator, duties, analog step
+        _attitude_pass(n, A)
+        if fg_phase < analog_ticks:
+            _fg_pass(n, A, howe, bits, pipeline, fg_ticks / TICKS_PER_S, fg1_x, fg1_y, fg2_x, fg2_p, fg2_y)
+        phase = pwm_phase
+        if phase < analog_ticks:
+            _duties_pass(n, A)
+        _step_pass(n, A, started == 0, h, phase, pwm_period, min_pulse, n_trim)
+        started = 1
+        tick += analog_ticks
+        fg_phase += analog_ticks
+        while fg_phase >= fg_ticks:
+            fg_phase -= fg_ticks
+        pwm_phase += analog_ticks
+        while pwm_phase >= pwm_ticks:
+            pwm_phase -= pwm_ticks
+    # the runs still flying at T > TF
+    for s in range(n):
+        r = run[s]
+        end_reason[r] = END_TF
+        end_tick_out[r] = tick
+        for i in range(LAST.shape[1]):
+            end_row[r, i] = LAST[s, i]
+        end_row[r, C.CH_MODE] = MODE_END
+        for i in range(T.shape[0]):
+            end_track[r, i] = T[i, s]
+    return 0
+
+
+# ------------------------------------------------------------------------------------------------
+# From scenarios to results rows
+# ------------------------------------------------------------------------------------------------
+
+# instructor inputs an event at t = 0 may set before the fan takes the run over (they only set
+# the machine's vectors); anything else (buttons, HOLD, later events) needs the executive
+START_EVENT_KINDS = ("failure", "input", "control")
+
+
+def hybrid_fan_key(scenario):
+    """Runs with equal keys may fly in one fly_hybrid_fan call (it splits them further by the
+    machine's exact tables); None for a run it cannot fly: not hybrid, or scripted events."""
+    if scenario.model != "hybrid" or scenario.events:
+        return None
+    return ("hybrid", scenario.analog_ticks, scenario.frame_ticks, scenario.end_tick)
+
+
+@dataclass
+class PreparedRun:
+    """A hybrid run at the start of OP: its machine (sim_core.machine.HybridMachine) and the
+    scenario it came from."""
+
+    scenario: object
+    machine: object
+
+
+def prepare_run(scenario) -> PreparedRun:
+    """The run as run_batch starts it: IC, TYTI, OP, then its events at t = 0 (failures, inputs,
+    control mode: START_EVENT_KINDS). ValueError for a run the fan cannot fly."""
+    from sim_core.batch import apply_event
+    from sim_core.executive import Executive
+
+    if scenario.model != "hybrid":
+        raise ValueError(f"{scenario.name}: the hybrid fan flies model = 'hybrid' runs (got {scenario.model!r})")
+    for event in scenario.events:
+        if event["t_s"] > 0.0 or event["kind"] not in START_EVENT_KINDS:
+            raise ValueError(f"{scenario.name}: the hybrid fan takes only {', '.join(START_EVENT_KINDS)} "
+                             f"events at t = 0 (event {event['index']}: {event['kind']} at {event['t_s']:g} s)")
+    ex = Executive(scenario)
+    ex.press("TYTI")
+    ex.press("OP")
+    for event in scenario.events:
+        apply_event(ex, event)
+    return PreparedRun(scenario, ex.machine.m)
+
+
+@dataclass
+class HybridFanEnd:
+    """One run's end as the batch runner would report it. ``row``: its last telemetry row (mode
+    END, HOLD if non-finite); ``peaks``: {name: {"value", "t_s"}} over its telemetry rows, as
+    sim_core.batch.peaks_of; ``downrange_sample_rad``: the downrange angle of the last row,
+    unwrapped along the track; ``telemetry``: every K-th row, for the runs that asked."""
+
+    row: np.ndarray
+    end_reason: int
+    end_time_s: float
+    peaks: dict
+    rise_after_first_pullout_ft: float
+    propellant_used_slug: float
+    downrange_sample_rad: float
+    telemetry: np.ndarray | None = None
+
+    @property
+    def final_range_errors_nm(self) -> dict:
+        return {name: float(self.row[C.CHANNEL_NAMES.index(name)])
+                for name in ("rtg_nm", "crtg_nm", "dr_err_nm", "cr_err_nm")}
+
+
+def _shared(m):
+    """What the runs of one kernel call share, as (key bytes, arrays)."""
+    st, veh = m.setup, m.vehicle
+    arrays = (m.mc, np.array([st.atm_h0_ft, st.atm_dh_ft]), st.atm_columns, veh.fg1_x, veh.fg1_y, veh.fg2_x,
+              veh.fg2_p, veh.fg2_y, m.sched, m.trim_alpha_deg, m.trim_de_deg, m.jet_moments, m.jet_flow,
+              np.array([m.tick, m.started, st.profile_v_fps.shape[0], m.dos[D_NEXT_FRAME_TICK],
+                        m.dos[D_NEXT_TELEMETRY_TICK]], dtype=float))
+    return b"".join(np.ascontiguousarray(a).tobytes() + str(a.shape).encode() for a in arrays)
+
+
+def _fly_group(runs, telemetry_every, telemetry_runs, end_tick):
+    n = len(runs)
+    if n > LANES:
+        raise ValueError(f"a hybrid fan flies at most {LANES} runs (got {n})")
+    ms = [r.machine for r in runs]
+    m0 = ms[0]
+    A = np.zeros(N_FLAT)
+    n_trim = m0.trim_alpha_deg.shape[0]
+    if m0.ap.shape[0] != A_.N_AP or n_trim > 16:
+        raise ValueError("hybrid fan: the machine's parameter vector or trim table is not of the fan's layout")
+    flat = A[:N_ROWS * LANES].reshape((N_ROWS, LANES))
+    for name, attr in (("y", "y"), ("dy", "dy"), ("dy_prev", "dy_prev"), ("w", "w"), ("f", "f"),
+                       ("f_pending", "f_pending"), ("inp", "inp"), ("ap", "ap"), ("dos", "dos"), ("out", "out")):
+        row0 = _ROW0[name]
+        for j, m in enumerate(ms):
+            v = getattr(m, attr)
+            flat[row0:row0 + v.shape[0], j] = v
+    for j, m in enumerate(ms):
+        flat[O_C:O_C + 9, j] = m.c.reshape(9)
+    A[T_JET_MOMENTS:T_JET_MOMENTS + 18] = m0.jet_moments.reshape(18)
+    A[T_JET_FLOW:T_JET_FLOW + 6] = m0.jet_flow
+    A[T_TRIM_ALPHA:T_TRIM_ALPHA + n_trim] = m0.trim_alpha_deg
+    A[T_TRIM_DE:T_TRIM_DE + n_trim] = m0.trim_de_deg
+    st0 = m0.setup
+    X = np.ascontiguousarray(np.stack([m.setup.state for m in ms]))
+    U = np.ascontiguousarray(np.stack([m.setup.inputs for m in ms]))
+    P = np.ascontiguousarray(np.stack([m.setup.params for m in ms]))
+    DWORK = np.ascontiguousarray(np.stack([m.dwork for m in ms]))
+    DAUX = np.ascontiguousarray(np.stack([m.daux for m in ms]))
+    ROWS = np.zeros((n, C.N_CHANNELS))
+    LAST = np.zeros((n, C.N_CHANNELS))
+    PROF = np.ascontiguousarray(np.stack([np.stack([m.setup.profile_v_fps, m.setup.profile_rtg_ft,
+                                                    m.setup.profile_crtg_ft]) for m in ms]))
+    T = np.zeros((N_TRACK, n))
+    T[T_H_MIN] = np.nan
+    p0, d0 = np.zeros((3, n)), np.zeros((3, n))
+    for j, r in enumerate(runs):
+        ic = r.scenario.initial
+        p0[:, j], d0[:, j] = great_circle_basis(ic.latitude_deg, ic.longitude_deg, ic.heading_deg)
+    run = np.arange(n)
+    tel_slot = np.full(n, -1, dtype=np.int64)
+    for k, j in enumerate(telemetry_runs):
+        tel_slot[j] = k
+    every = max(1, int(telemetry_every))
+    max_rows = (end_tick // max(1, int(m0.mc[MC_TELEMETRY_TICKS]))) // every + 2 if telemetry_runs else 0
+    tel_rows = np.zeros((len(telemetry_runs), max_rows, C.N_CHANNELS))
+    tel_count = np.zeros(len(telemetry_runs), dtype=np.int64)
+    end_reason = np.zeros(n, dtype=np.int64)
+    end_ticks = np.zeros(n, dtype=np.int64)
+    end_row = np.zeros((n, C.N_CHANNELS))
+    end_track = np.zeros((n, N_TRACK))
+    veh = m0.vehicle
+    fly_fan_kernel(int(m0.tick), int(end_tick), m0.mc, A, n_trim, X, U, P, DWORK, DAUX, ROWS, LAST, PROF,
+                   T, p0, d0, run, st0.atm_h0_ft, st0.atm_dh_ft, st0.atm_columns, veh.fg1_x, veh.fg1_y, veh.fg2_x,
+                   veh.fg2_p, veh.fg2_y, m0.sched, m0.trim_alpha_deg, m0.trim_de_deg, m0.jet_moments, m0.jet_flow,
+                   end_reason, end_ticks, end_row, end_track, every, tel_slot, tel_rows, tel_count)
+    ends = []
+    slots = {j: k for k, j in enumerate(telemetry_runs)}
+    for j in range(n):
+        tr = end_track[j]
+        peaks = {name: {"value": float(tr[T_PEAK_VALUE + i]), "t_s": float(tr[T_PEAK_T_S + i])}
+                 for i, name in enumerate(PEAK_NAMES)}
+        rise = float(tr[T_H_MAX] - tr[T_H_MIN])
+        tel = tel_rows[slots[j], :tel_count[slots[j]]].copy() if j in slots else None
+        ends.append(HybridFanEnd(end_row[j].copy(), int(end_reason[j]), float(end_row[j, C.CH_T_S]), peaks, rise,
+                                 float(tr[T_PROPELLANT0] - end_row[j, C.CH_PROPELLANT_SLUG]),
+                                 float(tr[T_DOWNRANGE]), tel))
+    return ends
+
+
+def fly_hybrid_fan(runs, telemetry_every=0, telemetry_runs=()) -> list[HybridFanEnd]:
+    """Fly hybrid runs in lockstep; one HybridFanEnd per run, in order.
+
+    ``runs``: Scenarios (model = "hybrid", no events but failures, inputs and control at t = 0)
+    or PreparedRuns (prepare_run(scenario), whose machine the caller may have changed before
+    the flight: its inputs ``inp``, its control-law parameters ``ap``, its state). Runs that
+    share the machine's schedule and tables (mc, atmosphere, vehicle, TRFCS schedule, profile
+    length) fly in one fan; others in fans of their own. ``telemetry_every`` = K > 0 with
+    ``telemetry_runs`` (indexes into runs) keeps every K-th telemetry row of those runs.
+
+    Each run's end equals run_batch's for the same scenario to the bit on this build (its last
+    row, end reason, peaks with their times: tests/test_hybrid_fan.py), whatever flies beside it."""
+    prepared = [r if isinstance(r, PreparedRun) else prepare_run(r) for r in runs]
+    wanted = set(int(j) for j in telemetry_runs) if telemetry_every else set()
+    groups = {}
+    for j, r in enumerate(prepared):
+        groups.setdefault((_shared(r.machine), r.scenario.end_tick), []).append(j)
+    ends = [None] * len(prepared)
+    chunks = [members[k:k + LANES] for members in groups.values() for k in range(0, len(members), LANES)]
+    for members in chunks:
+        group = [prepared[j] for j in members]
+        tel = [k for k, j in enumerate(members) if j in wanted]
+        end_tick = group[0].scenario.end_tick + 1  # the frame at T = TF is flown, as in run_batch
+        for j, end in zip(members, _fly_group(group, telemetry_every, tel, end_tick)):
+            ends[j] = end
+    return ends
