@@ -18,10 +18,11 @@ whatever else flies in its fan, and in whatever order; a run that ends (a stop, 
 state) leaves the fan and the last flying run takes its column, so every pass stays one dense
 loop.
 
-Passes, per analog step: the attitude (sin, cos, atan2, asin of libm: scalar), then the analog
-step proper (rates, laws, actuators, AB2) as a separate loop that LLVM compiles to packed SIMD
-code; the function generator's sample (every 2 SM8) and the jets' duty cycles (every PWM
-period) are scalar passes of their own, the digital frame (every DLT) a scalar pass per run.
+Per analog step one pass over the runs, run_machine's loop body (attitude, function generator
+when due, jets' duty cycles when due, analog_step) on each column; per digital frame a scalar
+pass per run (frame_words, telemetry, frame_transfers). The pass is not yet SIMD code (see
+tests/test_hybrid_fan.py's expected failure and benchmarks/README.md): what the fan saves is the
+executive's per-run set-up and the per-run calls of the machine loop.
 """
 
 from __future__ import annotations
@@ -46,7 +47,7 @@ from sim_core.machine_kernel import (D_NEXT_FRAME_TICK, D_NEXT_TELEMETRY_TICK, M
                                      N_D, analog_step, end_of_run, fg_sample, frame_transfers, frame_words,
                                      jet_duties, telemetry_row)
 
-# the attitude's 16 values (analog_attitude), handed from the attitude pass to the step pass
+# the attitude's 16 values (analog_attitude): room kept in the layout for a pass of their own
 N_ATT = 16
 
 # The analog section's per-run arrays are row blocks of one flat array of LANES columns: a
@@ -90,51 +91,25 @@ def _views(A):
 
 
 @pass_kernel
-def _attitude_pass(n, A):
-    """Vector pass: the attitude of every run (analog_attitude)."""
-    y, dy, dy_prev, w, f, f_pending, inp, ap, sv, dos, c, out, dy_now, att, ada = _views(A)
-    for s in range(n):
-        a = analog_attitude(y, c, s)
-        # written out: a loop over the tuple's index compiles to a switch, which stops LLVM vectorizing
-        att[0, s], att[1, s], att[2, s], att[3, s] = a[0], a[1], a[2], a[3]
-        att[4, s], att[5, s], att[6, s], att[7, s] = a[4], a[5], a[6], a[7]
-        att[8, s], att[9, s], att[10, s], att[11, s] = a[8], a[9], a[10], a[11]
-        att[12, s], att[13, s], att[14, s], att[15, s] = a[12], a[13], a[14], a[15]
-
-
-@pass_kernel
-def _fg_pass(n, A, howe, bits, pipeline, fg_s, fg1_x, fg1_y, fg2_x, fg2_p, fg2_y):
-    """A function-generator sample of every run (two-variable table searches: a scalar pass)."""
-    y, dy, dy_prev, w, f, f_pending, inp, ap, sv, dos, c, out, dy_now, att, ada = _views(A)
-    for s in range(n):
-        fg_sample(s, att[0, s], y, w, f, f_pending, dos, howe, bits, pipeline, fg_s, fg1_x, fg1_y, fg2_x, fg2_p, fg2_y)
-
-
-@pass_kernel
-def _duties_pass(n, A):
-    """The jets' duty cycles of every run, at the start of a PWM period (a scalar pass)."""
-    y, dy, dy_prev, w, f, f_pending, inp, ap, sv, dos, c, out, dy_now, att, ada = _views(A)
-    for s in range(n):
-        jet_duties(y, w, out, ap, dos, s)
-
-
-@inline_kernel
-def _att_of(att, s):
-    return (att[0, s], att[1, s], att[2, s], att[3, s], att[4, s], att[5, s], att[6, s], att[7, s],
-            att[8, s], att[9, s], att[10, s], att[11, s], att[12, s], att[13, s], att[14, s], att[15, s])
-
-
-@pass_kernel
-def _step_pass(n, A, first, h, phase, pwm_period, min_pulse, n_trim):
-    """Vector pass: every run's analog step (the machine's analog_step: jets, rates, TRFCS,
-    actuators, AB2) at the attitude of the attitude pass."""
+def _step_pass(n, A, fg_due, pwm_due, first, h, phase, pwm_period, min_pulse, howe, bits, pipeline, fg_s,
+               fg1_x, fg1_y, fg2_x, fg2_p, fg2_y, n_trim):
+    """One analog step of every run: run_machine's loop body on column s (the attitude, the
+    function generator's sample when due, the jets' duty cycles at the start of a PWM period,
+    analog_step). One body, as in run_machine, rather than a pass per part: split, the parts
+    compiled to other fused multiply-adds than the one-run machine's (the rudder and yaw rate of
+    a whole entry differed in the last bits), and the fan must equal run_batch to the bit."""
     y, dy, dy_prev, w, f, f_pending, inp, ap, sv, dos, c, out, dy_now, att, ada = _views(A)
     jet_moments = A[T_JET_MOMENTS:T_JET_MOMENTS + 18].reshape((6, 3))
     jet_flow = A[T_JET_FLOW:T_JET_FLOW + 6]
     trim_alpha_deg = A[T_TRIM_ALPHA:T_TRIM_ALPHA + n_trim]
     trim_de_deg = A[T_TRIM_DE:T_TRIM_DE + n_trim]
     for s in range(n):
-        analog_step(s, _att_of(att, s), first, h, phase, pwm_period, min_pulse, y, dy, dy_prev, w, f, inp, ap, sv,
+        a = analog_attitude(y, c, s)
+        if fg_due:
+            fg_sample(s, a[0], y, w, f, f_pending, dos, howe, bits, pipeline, fg_s, fg1_x, fg1_y, fg2_x, fg2_p, fg2_y)
+        if pwm_due:
+            jet_duties(y, w, out, ap, dos, s)
+        analog_step(s, a, first, h, phase, pwm_period, min_pulse, y, dy, dy_prev, w, f, inp, ap, sv,
                     trim_alpha_deg, trim_de_deg, jet_moments, jet_flow, c, out, dos)
 
 
@@ -318,14 +293,9 @@ def fly_fan_kernel(tick, end_tick, mc, A, n_trim, X, U, P, DWORK, DAUX, ROWS, LA
                 frame_transfers(s, ADA[0, s], ADA[1, s], ADA[2, s], howe, bits, frame_s, DOS, X[s], U[s], P[s],
                                 atm_h0_ft, atm_dh_ft, atm_columns, fg2_x, fg2_p, fg2_y, DWORK[s], DAUX[s])
 
-        # run_machine's step, pass by pass: attitude, function generator, duties, analog step
-        _attitude_pass(n, A)
-        if fg_phase < analog_ticks:
-            _fg_pass(n, A, howe, bits, pipeline, fg_ticks / TICKS_PER_S, fg1_x, fg1_y, fg2_x, fg2_p, fg2_y)
         phase = pwm_phase
-        if phase < analog_ticks:
-            _duties_pass(n, A)
-        _step_pass(n, A, started == 0, h, phase, pwm_period, min_pulse, n_trim)
+        _step_pass(n, A, fg_phase < analog_ticks, phase < analog_ticks, started == 0, h, phase, pwm_period, min_pulse,
+                   howe, bits, pipeline, fg_ticks / TICKS_PER_S, fg1_x, fg1_y, fg2_x, fg2_p, fg2_y, n_trim)
         started = 1
         tick += analog_ticks
         fg_phase += analog_ticks

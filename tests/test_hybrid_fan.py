@@ -133,41 +133,61 @@ def test_telemetry_every_k_rows_for_chosen_runs():
     assert np.array_equal(tel, rows[::4])
 
 
-@pytest.mark.xfail(strict=True, reason="not yet vectorized: LLVM needs more run-time alias checks than the "
-                   "512 sim_core/jit.py allows (one pointer per [quantity, run] row), and the attitude pass's "
-                   "libm calls stay scalar; see the report of issue 12")
-@pytest.mark.parametrize("name", ["_laws_pass", "_controls_pass"])
-def test_the_step_passes_compile_to_simd_code(name):
-    """The analog step over the runs (rates, laws, actuators, AB2) is meant to be SIMD loops:
-    compiled afresh, they must hold packed double-precision instructions (as
-    tests/digital/test_fan.py checks the 3-DOF fan's passes)."""
-    import re
-
+def _fresh_asm(kernel, *args):
+    """The assembly of a pass compiled afresh (numba shows no assembly of cached code)."""
     import numba
 
-    from sim_core import hybrid_fan as H
-    captured = {}
-
-    def spy(*args):
-        captured["args"] = args
-        return 0
-
-    real = H.fly_fan_kernel
-    H.fly_fan_kernel = spy
-    try:
-        H.fly_hybrid_fan([_scenario(i, _doc(**{"run.tf_s": 10.0})) for i in range(8)])
-    finally:
-        H.fly_fan_kernel = real
-    code = real.py_func.__code__
-    a = dict(zip(code.co_varnames[:code.co_argcount], captured["args"]))
-    kernel = getattr(H, name)
     options = {k: v for k, v in kernel.targetoptions.items() if k != "nopython"}
     fresh = numba.njit(**{**options, "cache": False})(kernel.py_func)
-    if name == "_laws_pass":
-        fresh(8, a["ATT"], 0.0, 100.0, 5.0, a["Yf"], a["DY"], a["W"], a["F"], a["INP"], a["AP"], a["SV"],
-              a["jet_moments"], a["jet_flow"], a["Cf"], a["OUT"], a["DOS"], a["CMD"])
-    else:
-        fresh(8, a["ATT"], a["CMD"], True, 0.001, a["Yf"], a["DY"], a["DYP"], a["INP"], a["AP"], a["OUT"], a["DOS"])
-    asm = "\n".join(fresh.inspect_asm().values())
-    packed = re.findall(r"\bv?(?:mul|add|sub|div|sqrt|fmadd\d*)pd\b", asm)
-    assert len(packed) >= 8, f"{name}: {len(packed)} packed double instructions: the loop is not vectorized"
+    fresh(*args)
+    return "\n".join(fresh.inspect_asm().values())
+
+
+def _packed(asm):
+    import re
+
+    return len(re.findall(r"\bv?(?:mul|add|sub|div|sqrt|fmadd\d*)pd\b", asm))
+
+
+@pytest.mark.xfail(strict=True, reason="not yet vectorized: the step's function-generator sample and jet duties "
+                   "(table searches, libm's cos and sin) sit in the loop, as in run_machine, which the fan must "
+                   "equal to the bit; see the report of issue 12")
+def test_the_step_pass_compiles_to_simd_code():
+    """The analog step over the runs is meant to be a SIMD loop, as the 3-DOF fan's passes are
+    (tests/digital/test_fan.py): compiled afresh it would hold packed double instructions."""
+    from sim_core import hybrid_fan as H
+    from sim_core.vehicle import load_vehicle
+
+    veh = load_vehicle("trfcs_glider")
+    A = np.random.default_rng(1).random(H.N_FLAT)
+    A[H.T_TRIM_ALPHA:H.T_TRIM_ALPHA + 16] = np.sort(A[H.T_TRIM_ALPHA:H.T_TRIM_ALPHA + 16])
+    asm = _fresh_asm(H._step_pass, 64, A, False, False, False, 0.001, 3.0, 100.0, 5.0, False, 0, False, 0.004,
+                     veh.fg1_x, veh.fg1_y, veh.fg2_x, veh.fg2_p, veh.fg2_y, 16)
+    assert _packed(asm) >= 8
+
+
+def test_a_hybrid_sweep_flies_in_fans_and_gives_the_rows_run_batch_gives(tmp_path):
+    """run_sim.py sweep with model = "hybrid" and no telemetry flies its runs in hybrid fans
+    (sim_core.studies.fan_runs); with telemetry kept they fly one by one in run_batch. The rows
+    agree to 1e-9 relative (1 on the scale of angles and nautical miles): the end rows are the
+    same bits, the downrange is computed from them by two routes (the whole track unwrapped, or
+    the end point against the fan's unwrapped sample)."""
+    from sim_core.studies.sweep import read_results, run_sweep, spec_from_dict
+
+    doc = {"title": "mc_short", "base": _doc(**{"run.tf_s": 40.0}), "kind": "monte_carlo", "model": "hybrid",
+           "monte_carlo": {"n": 3, "seed": 3, "dispersions": {"dispersion.density_scale": {"sigma": 0.05},
+                                                               "dispersion.cl_scale": {"sigma": 0.03}}}}
+    outcomes = {}
+    for keep in (False, True):
+        spec = spec_from_dict(dict(doc, save_telemetry=keep))
+        out = tmp_path / ("batch" if keep else "fan")
+        run_sweep(spec, out, serial=True, progress=False)
+        outcomes[keep] = read_results(out / "results.csv")
+    assert len(outcomes[False]) == len(outcomes[True]) == 3
+    for f, b in zip(outcomes[False], outcomes[True]):
+        for key, value in f.items():
+            if isinstance(value, str) or key == "run_id":
+                assert value == b[key], key
+            else:
+                scale = 1.0 if key.endswith(("_deg", "_nm")) else 0.0
+                assert abs(value - b[key]) <= 1e-9 * max(abs(value), abs(b[key]), scale), (key, value, b[key])

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from sim_core.jit import kernel
-from sim_core.vecmath import vexp, vlog, vsincos
+from sim_core.vecmath import vasin, vatan2, vexp, vlog, vsincos
 
 
 @kernel
@@ -74,3 +74,45 @@ def test_sincos_within_2_ulp_of_one_in_every_quadrant(span):
     assert np.max(np.abs(c - np.cos(x))) <= 2.0 * np.spacing(1.0)
     away = np.abs(np.sin(x)) > 0.1
     assert _ulp_error(s[away], np.sin(x)[away]) <= 2.0
+
+
+@kernel
+def _atan2_all(y, x, out):
+    for i in range(x.shape[0]):
+        out[i] = vatan2(y[i], x[i])
+
+
+@kernel
+def _asin_all(x, out):
+    for i in range(x.shape[0]):
+        out[i] = vasin(x[i])
+
+
+def test_atan2_within_2_ulp_in_every_quadrant_and_over_16_decades():
+    """The analog attitude's alpha and mu (sim_core.analog.attitude): any ratio y/x, any signs."""
+    rng = np.random.default_rng(7)
+    n = 200_000
+    y = rng.standard_normal(n) * 10.0 ** rng.uniform(-8, 8, n)
+    x = rng.standard_normal(n) * 10.0 ** rng.uniform(-8, 8, n)
+    out = np.empty(n)
+    _atan2_all(y, x, out)
+    assert _ulp_error(out, np.arctan2(y, x)) <= 2.0
+
+
+def test_atan2_on_the_axes_and_nan():
+    y = np.array([0.0, 0.0, 1.0, -1.0, 0.0, 1.0, np.nan, 1.0])
+    x = np.array([1.0, -1.0, 0.0, 0.0, 0.0, np.inf, 1.0, np.nan])
+    out = np.empty(y.shape[0])
+    _atan2_all(y, x, out)
+    assert np.array_equal(out[:6], np.arctan2(y[:6], x[:6]))
+    assert np.isnan(out[6]) and np.isnan(out[7])  # a fault stays visible downstream
+
+
+def test_asin_within_2_ulp_on_the_whole_domain():
+    """beta (sim_core.analog.attitude), from the clamped sideslip sine."""
+    rng = np.random.default_rng(8)
+    x = np.concatenate([np.linspace(-1.0, 1.0, 200_001), rng.uniform(-1e-6, 1e-6, 10_000)])
+    x = x[x != 0.0]
+    out = np.empty_like(x)
+    _asin_all(x, out)
+    assert _ulp_error(out, np.arcsin(x)) <= 2.0

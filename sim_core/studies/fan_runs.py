@@ -1,6 +1,6 @@
-"""3dof scenarios flown together in fans (sim_core.digital.fan): which runs can share a fan, and
-the step from validated scenarios to the fan's [quantity, run] columns and back to one end per
-run. The fan itself knows only arrays."""
+"""Scenarios flown together in fans: 3dof ones in sim_core.digital.fan, hybrid ones in
+sim_core.hybrid_fan. Which runs can share a fan, and the step from validated scenarios to the
+fan's [quantity, run] columns and back to one end per run. The fans themselves know only arrays."""
 
 from __future__ import annotations
 
@@ -13,7 +13,11 @@ from sim_core.prepare import digital_setup
 
 def fan_key(scenario):
     """Runs with equal keys can fly in one fan: what fly_fan shares between its runs (frame,
-    end and stops, vehicle tables); None for a run it cannot fly (hybrid, or scripted events)."""
+    end and stops, vehicle tables); None for a run no fan can fly (scripted events)."""
+    if scenario.model == "hybrid":
+        from sim_core.hybrid_fan import hybrid_fan_key
+
+        return hybrid_fan_key(scenario)
     if scenario.model != "3dof" or scenario.events:
         return None
     return (scenario.frame_ticks, scenario.end_tick, scenario.stop_altitude_ft, scenario.stop_velocity_fps,
@@ -21,12 +25,17 @@ def fan_key(scenario):
 
 
 def fly_scenarios(scenarios, setups=None):
-    """Fly 3dof scenarios of one fan_key together; returns a FanEnd per scenario, in order."""
+    """Fly scenarios of one fan_key together; returns a FanEnd (3dof) or a HybridFanEnd (hybrid)
+    per scenario, in order."""
     if not scenarios:
         return []
     keys = {fan_key(sc) for sc in scenarios}
     if None in keys or len(keys) != 1:
-        raise ValueError("fly_scenarios: 3dof runs without events, all of one fan_key")
+        raise ValueError("fly_scenarios: runs without events, all of one fan_key")
+    if scenarios[0].model == "hybrid":
+        from sim_core.hybrid_fan import fly_hybrid_fan
+
+        return fly_hybrid_fan(scenarios)
     if setups is None:
         setups = [digital_setup(sc) for sc in scenarios]
     first = scenarios[0]
