@@ -360,6 +360,12 @@ def prepare_run(scenario) -> PreparedRun:
     ex.press("OP")
     for event in scenario.events:
         apply_event(ex, event)
+    # the inputs queued for the boundary at t = 0 reach the machine there, as in run_batch; one
+    # that must wait for a later boundary (a second value of one input) needs the executive
+    ex.service_boundary()
+    if ex._queue:
+        raise ValueError(f"{scenario.name}: an input waits for a later frame boundary (two values of one input "
+                         f"at t = 0): fly it in run_batch")
     return PreparedRun(scenario, ex.machine.m)
 
 
