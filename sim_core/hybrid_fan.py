@@ -47,25 +47,22 @@ from sim_core.machine_kernel import (D_NEXT_FRAME_TICK, D_NEXT_TELEMETRY_TICK, M
                                      N_D, analog_step, end_of_run, fg_sample, frame_transfers, frame_words,
                                      jet_duties, telemetry_row)
 
-# the attitude's 16 values (analog_attitude): room kept in the layout for a pass of their own
-N_ATT = 16
-
-# The analog section's per-run arrays are row blocks of one flat array of LANES columns: a
-# block is viewed as [quantity, LANES] inside each pass, with the width a compile-time constant,
-# so LLVM sees every row a fixed distance from the others in one array and needs no run-time
-# overlap checks (with a row stride known only at run time it needs one per pair of rows, more
-# than it allows). A fan flies up to LANES runs; more fly as several fans.
+# The analog section's per-run arrays are row blocks of one flat array of LANES columns, each
+# viewed as [quantity, LANES] inside a pass with the width a compile-time constant: rows a fixed
+# distance apart in one array, which LLVM needs to vectorize a loop over the runs without a
+# run-time overlap check per pair of rows (an attitude pass of its own did compile to SIMD code
+# so; see benchmarks/README.md). A fan flies up to LANES runs; more fly as several fans.
 LANES = 64
 _BLOCKS = (("y", Y.N_Y), ("dy", Y.N_Y), ("dy_prev", Y.N_Y), ("w", Y.N_WORDS), ("f", Y.N_FG),
            ("f_pending", Y.N_FG), ("inp", Y.N_INPUTS), ("ap", A_.N_AP), ("sv", N_SV), ("dos", N_D), ("c", 9),
-           ("out", Y.N_OUT), ("dy_now", Y.N_Y), ("att", N_ATT), ("ada", 3))
+           ("out", Y.N_OUT), ("dy_now", Y.N_Y), ("ada", 3))
 _ROW0 = {}
 _r = 0
 for _name, _size in _BLOCKS:
     _ROW0[_name] = _r
     _r += _size
 N_ROWS = _r
-O_Y, O_DY, O_DYP, O_W, O_F, O_FP, O_INP, O_AP, O_SV, O_DOS, O_C, O_OUT, O_DYNOW, O_ATT, O_ADA = (
+O_Y, O_DY, O_DYP, O_W, O_F, O_FP, O_INP, O_AP, O_SV, O_DOS, O_C, O_OUT, O_DYNOW, O_ADA = (
     _ROW0[name] for name, _ in _BLOCKS)
 # after the rows, the step's read-only tables (the jets', the trim table: the same in every run),
 # so that its loads too lie a fixed distance from its stores and need no overlap check
@@ -87,7 +84,7 @@ def _views(A):
     return (_block(A, O_Y, Y.N_Y), _block(A, O_DY, Y.N_Y), _block(A, O_DYP, Y.N_Y), _block(A, O_W, Y.N_WORDS),
             _block(A, O_F, Y.N_FG), _block(A, O_FP, Y.N_FG), _block(A, O_INP, Y.N_INPUTS), _block(A, O_AP, A_.N_AP),
             _block(A, O_SV, N_SV), _block(A, O_DOS, N_D), A[O_C * LANES:(O_C + 9) * LANES].reshape((3, 3, LANES)),
-            _block(A, O_OUT, Y.N_OUT), _block(A, O_DYNOW, Y.N_Y), _block(A, O_ATT, N_ATT), _block(A, O_ADA, 3))
+            _block(A, O_OUT, Y.N_OUT), _block(A, O_DYNOW, Y.N_Y), _block(A, O_ADA, 3))
 
 
 @pass_kernel
@@ -98,7 +95,7 @@ def _step_pass(n, A, fg_due, pwm_due, first, h, phase, pwm_period, min_pulse, ho
     analog_step). One body, as in run_machine, rather than a pass per part: split, the parts
     compiled to other fused multiply-adds than the one-run machine's (the rudder and yaw rate of
     a whole entry differed in the last bits), and the fan must equal run_batch to the bit."""
-    y, dy, dy_prev, w, f, f_pending, inp, ap, sv, dos, c, out, dy_now, att, ada = _views(A)
+    y, dy, dy_prev, w, f, f_pending, inp, ap, sv, dos, c, out, dy_now, ada = _views(A)
     jet_moments = A[T_JET_MOMENTS:T_JET_MOMENTS + 18].reshape((6, 3))
     jet_flow = A[T_JET_FLOW:T_JET_FLOW + 6]
     trim_alpha_deg = A[T_TRIM_ALPHA:T_TRIM_ALPHA + n_trim]
@@ -217,7 +214,7 @@ def fly_fan_kernel(tick, end_tick, mc, A, n_trim, X, U, P, DWORK, DAUX, ROWS, LA
     end_track (T's column at the end). Runs with tel_slot[s] >= 0 record every tel_every-th
     telemetry row into tel_rows[slot] (tel_count[slot] of them). Returns the runs still flying
     (0: all ended)."""
-    Yf, DY, DYP, W, F, FP, INP, AP, SV, DOS, Cf, OUT, DYNOW, ATT, ADA = _views(A)
+    Yf, DY, DYP, W, F, FP, INP, AP, SV, DOS, Cf, OUT, DYNOW, ADA = _views(A)
     n = X.shape[0]
     analog_ticks = int(mc[MC_ANALOG_TICKS])
     frame_ticks = int(mc[MC_FRAME_TICKS])
