@@ -1,0 +1,193 @@
+"""The hybrid fan (sim_core.hybrid_fan: many full hybrid runs in lockstep) against run_batch
+flying each run alone through the executive.
+
+The fan calls the machine's own per-run functions (sim_core.machine_kernel), so on one build it
+does the same arithmetic in the same order and must agree to the bit. The bound asked of it is
+1e-9 relative (the same end frame, end reason and peak times); the tests check the bit, which
+implies it: in the 1965 fidelity any rounding difference would soon flip a converter's code (one
+LSB of alpha is 1e-4 rad) and grow far past 1e-9, so a bound looser than the bit would hide a
+divergence only until it grows. Runs are shortened (tf_s) where the case is about the
+arithmetic, not the whole entry, to keep the suite's time.
+"""
+
+import copy
+import math
+
+import numpy as np
+import pytest
+
+from sim_core import variables as C
+from sim_core.analog import state as Y
+from sim_core.batch import run_batch
+from sim_core.dos.modes import END_REASON_NAMES, EndReason
+from sim_core.hybrid_fan import PEAK_NAMES, fly_hybrid_fan, hybrid_fan_key, prepare_run
+from sim_core.scenario import ScenarioError, read_toml, resolve_scenario_path, scenario_from_dict
+from tests.analog.test_hybrid_entry import rise_after_first_pullout_ft
+
+
+def _doc(name="nominal", **changes):
+    doc = copy.deepcopy(read_toml(resolve_scenario_path(name), "scenario", ScenarioError))
+    for dotted, value in changes.items():
+        section, key = dotted.split(".")
+        doc.setdefault(section, {})[key] = value
+    return doc
+
+
+def _scenario(i, doc):
+    return scenario_from_dict(copy.deepcopy(doc), name=f"run{i}")
+
+
+def _assert_same_as_batch(scenario, end):
+    result = run_batch(scenario)
+    rows = result.rows
+    assert END_REASON_NAMES[end.end_reason] == result.summary["end_reason"], scenario.name
+    assert np.array_equal(end.row, rows[-1], equal_nan=True), (
+        scenario.name, [C.CHANNEL_NAMES[i] for i in np.flatnonzero(end.row != rows[-1])])
+    for name in PEAK_NAMES:
+        assert end.peaks[name] == result.summary["peaks"][name], (scenario.name, name)
+    assert end.propellant_used_slug == rows[0, C.CH_PROPELLANT_SLUG] - rows[-1, C.CH_PROPELLANT_SLUG]
+    return rows
+
+
+# TRFCS entries, each a different path through the laws, flown as one fan
+CASES = {
+    "nominal": _doc(**{"run.tf_s": 420.0}),
+    "dispersed": _doc(**{"run.tf_s": 420.0, "initial.flight_path_deg": -1.31, "initial.velocity_fps": 24040.0,
+                         "initial.heading_deg": 0.12, "dispersion.density_scale": 1.06, "dispersion.cl_scale": 0.97,
+                         "dispersion.cd_scale": 1.035, "dispersion.tdot_sensor_bias_R_s": 0.12}),
+    "fixed_alpha_35": _doc("nominal_fixed", **{"run.tf_s": 420.0}),
+    "manual": _doc(**{"run.tf_s": 420.0, "control.mode": "manual", "control.tdot_cmd_R_s": 0.6,
+                      "control.bank_trim_deg": 4.0}),
+    "steep_howe": _doc(**{"run.tf_s": 420.0, "initial.flight_path_deg": -2.0, "run.howe_compensation": True}),
+}
+
+
+@pytest.fixture(scope="module")
+def fan_ends():
+    scenarios = [_scenario(i, d) for i, d in enumerate(CASES.values())]
+    return scenarios, fly_hybrid_fan(scenarios)
+
+
+@pytest.mark.parametrize("index", range(len(CASES)), ids=list(CASES))
+def test_each_fan_run_equals_the_run_flown_alone(fan_ends, index):
+    scenarios, ends = fan_ends
+    _assert_same_as_batch(scenarios[index], ends[index])
+
+
+def test_a_whole_dispersed_entry_to_its_end_with_the_rise_after_the_pull_out():
+    """Two whole entries (to the end-of-entry speed) at a 1 ms analog step, as the benchmark and
+    the Monte Carlo fly them; the rise after the first pull-out as the entry tests measure it."""
+    docs = [_doc(**{"run.analog_step_s": 0.001}),
+            _doc(**{"run.analog_step_s": 0.001, "dispersion.cd_scale": 1.05, "dispersion.density_scale": 0.95})]
+    scenarios = [_scenario(i, d) for i, d in enumerate(docs)]
+    for sc, end in zip(scenarios, fly_hybrid_fan(scenarios)):
+        rows = _assert_same_as_batch(sc, end)
+        assert end.end_reason == EndReason.VELOCITY
+        assert end.rise_after_first_pullout_ft == rise_after_first_pullout_ft(rows)
+        for name in ("rtg_nm", "crtg_nm", "dr_err_nm", "cr_err_nm"):
+            assert end.final_range_errors_nm[name] == rows[-1, C.CHANNEL_NAMES.index(name)]
+
+
+def test_failures_set_at_the_start_and_the_ideal_fidelity():
+    """Failures at t = 0 (jet stuck on, nose sensor, guidance frozen), and the ideal fidelity
+    (a different machine schedule: the fan splits it into a fan of its own)."""
+    events = ([{"t_s": 0.0, "failure": "jet_stuck_on", "jet": 3}], [{"t_s": 0.0, "failure": "nose_sensor"}],
+              [{"t_s": 0.0, "failure": "guidance_frozen"}, {"t_s": 0.0, "input": "tdot_cmd_R_s", "value": 1.0}])
+    docs = [dict(_doc(**{"run.tf_s": 200.0}), events=ev) for ev in events]
+    docs.append(_doc(**{"run.tf_s": 40.0, "run.fidelity": "ideal"}))
+    scenarios = [_scenario(i, d) for i, d in enumerate(docs)]
+    assert all(hybrid_fan_key(sc) is None for sc in scenarios[:3])  # the sweeps fly these one by one
+    ends = fly_hybrid_fan(scenarios)
+    for sc, end in zip(scenarios, ends):
+        _assert_same_as_batch(sc, end)
+    # the start events did reach the machine the fan flew
+    inp = [prepare_run(sc).machine.inp for sc in scenarios[:3]]
+    assert inp[0][Y.I_JET_STUCK_ON] == 3 and inp[1][Y.I_SENSOR_FAIL] == 1
+    assert inp[2][Y.I_GUIDANCE_FAIL] == Y.GUIDANCE_FROZEN and inp[2][Y.I_TDOT_CMD_R_S] == 1.0
+
+
+def test_a_run_gives_the_same_row_whatever_flies_beside_it_and_a_non_finite_run_ends_alone():
+    docs = [_doc(**{"run.tf_s": 60.0, "dispersion.density_scale": 1.0 + 0.02 * k}) for k in range(5)]
+    scenarios = [_scenario(i, d) for i, d in enumerate(docs)]
+    alone = [fly_hybrid_fan([sc])[0] for sc in scenarios[:2]]
+    runs = [prepare_run(sc) for sc in scenarios]
+    runs[2].machine.y[Y.Y_Q] = math.nan  # a fault: the pitch rate leaves the real numbers
+    order = [4, 2, 1, 3, 0]
+    mixed = fly_hybrid_fan([runs[j] for j in order])
+    by_run = dict(zip(order, mixed))
+    for j in (0, 1):
+        assert np.array_equal(by_run[j].row, alone[j].row)
+        assert by_run[j].peaks == alone[j].peaks and by_run[j].end_reason == alone[j].end_reason
+    bad = by_run[2]
+    assert bad.end_reason == EndReason.NONFINITE
+    assert bad.end_time_s < 2.0  # on its first check after the fault
+    assert all(by_run[j].end_reason == EndReason.TF and by_run[j].end_time_s == 60.0 for j in (0, 1, 3, 4))
+
+
+def test_telemetry_every_k_rows_for_chosen_runs():
+    scenarios = [_scenario(i, _doc(**{"run.tf_s": 30.0, "dispersion.cl_scale": 1.0 + 0.01 * i})) for i in range(3)]
+    ends = fly_hybrid_fan(scenarios, telemetry_every=4, telemetry_runs=[1])
+    assert ends[0].telemetry is None and ends[2].telemetry is None
+    rows = run_batch(scenarios[1]).rows
+    tel = ends[1].telemetry
+    assert np.array_equal(tel, rows[::4])
+
+
+def _fresh_asm(kernel, *args):
+    """The assembly of a pass compiled afresh (numba shows no assembly of cached code)."""
+    import numba
+
+    options = {k: v for k, v in kernel.targetoptions.items() if k != "nopython"}
+    fresh = numba.njit(**{**options, "cache": False})(kernel.py_func)
+    fresh(*args)
+    return "\n".join(fresh.inspect_asm().values())
+
+
+def _packed(asm):
+    import re
+
+    return len(re.findall(r"\bv?(?:mul|add|sub|div|sqrt|fmadd\d*)pd\b", asm))
+
+
+@pytest.mark.xfail(strict=True, reason="not yet vectorized: the step's function-generator sample and jet duties "
+                   "(table searches, libm's cos and sin) sit in the loop, as in run_machine, which the fan must "
+                   "equal to the bit; see the report of issue 12")
+def test_the_step_pass_compiles_to_simd_code():
+    """The analog step over the runs is meant to be a SIMD loop, as the 3-DOF fan's passes are
+    (tests/digital/test_fan.py): compiled afresh it would hold packed double instructions."""
+    from sim_core import hybrid_fan as H
+    from sim_core.vehicle import load_vehicle
+
+    veh = load_vehicle("trfcs_glider")
+    A = np.random.default_rng(1).random(H.N_FLAT)
+    A[H.T_TRIM_ALPHA:H.T_TRIM_ALPHA + 16] = np.sort(A[H.T_TRIM_ALPHA:H.T_TRIM_ALPHA + 16])
+    asm = _fresh_asm(H._step_pass, 64, A, False, False, False, 0.001, 3.0, 100.0, 5.0, False, 0, False, 0.004,
+                     veh.fg1_x, veh.fg1_y, veh.fg2_x, veh.fg2_p, veh.fg2_y, 16)
+    assert _packed(asm) >= 8
+
+
+def test_a_hybrid_sweep_flies_in_fans_and_gives_the_rows_run_batch_gives(tmp_path):
+    """run_sim.py sweep with model = "hybrid" and no telemetry flies its runs in hybrid fans
+    (sim_core.studies.fan_runs); with telemetry kept they fly one by one in run_batch. The rows
+    agree to 1e-9 relative (1 on the scale of angles and nautical miles): the end rows are the
+    same bits, the downrange is computed from them by two routes (the whole track unwrapped, or
+    the end point against the fan's unwrapped sample)."""
+    from sim_core.studies.sweep import read_results, run_sweep, spec_from_dict
+
+    doc = {"title": "mc_short", "base": _doc(**{"run.tf_s": 40.0}), "kind": "monte_carlo", "model": "hybrid",
+           "monte_carlo": {"n": 3, "seed": 3, "dispersions": {"dispersion.density_scale": {"sigma": 0.05},
+                                                               "dispersion.cl_scale": {"sigma": 0.03}}}}
+    outcomes = {}
+    for keep in (False, True):
+        spec = spec_from_dict(dict(doc, save_telemetry=keep))
+        out = tmp_path / ("batch" if keep else "fan")
+        run_sweep(spec, out, serial=True, progress=False)
+        outcomes[keep] = read_results(out / "results.csv")
+    assert len(outcomes[False]) == len(outcomes[True]) == 3
+    for f, b in zip(outcomes[False], outcomes[True]):
+        for key, value in f.items():
+            if isinstance(value, str) or key == "run_id":
+                assert value == b[key], key
+            else:
+                scale = 1.0 if key.endswith(("_deg", "_nm")) else 0.0
+                assert abs(value - b[key]) <= 1e-9 * max(abs(value), abs(b[key]), scale), (key, value, b[key])
