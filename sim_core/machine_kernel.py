@@ -308,7 +308,7 @@ def analog_step(s, att, first, h, phase, pwm_period, min_pulse, y, dy, dy_prev, 
     # analog_derivatives without the Euler angles (which only telemetry reads)
     nz_g = analog_rates(y, w, f, inp, ap, jets, jet_moments, jet_flow, c, att, dy, out, s)
     alpha_cmd, excess = pitch_command(y, w, inp, ap, sv, nz_g, s)
-    mu_wanted = bank_command(y, w, inp, ap, excess, s)
+    mu_wanted = bank_command(y, w, inp, ap, sv, excess, s)
     analog_controls(y, inp, ap, trim_alpha_deg, trim_de_deg, att[2], alpha_cmd, mu_wanted, dy, out, s)
     dos[D_LAST_ALPHA_DOT, s] = out[Y.O_ALPHA_DOT, s]
     dos[D_LAST_BETA_DOT, s] = out[Y.O_BETA_DOT, s]

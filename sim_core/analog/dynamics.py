@@ -242,6 +242,6 @@ def analog_derivatives(y, w, f, inp, ap, sched, trim_alpha_deg, trim_de_deg, jet
     sv = np.empty((N_SV, y.shape[1]))
     schedule_values(w, ap, sched, sv, s)
     alpha_cmd, excess = pitch_command(y, w, inp, ap, sv, nz_g, s)  # eq. 56
-    mu_wanted = bank_command(y, w, inp, ap, excess, s)  # eq. 59
+    mu_wanted = bank_command(y, w, inp, ap, sv, excess, s)  # eq. 59
     analog_controls(y, inp, ap, trim_alpha_deg, trim_de_deg, att[2], alpha_cmd, mu_wanted, dy, out, s)
     analog_outputs(c, out, s)

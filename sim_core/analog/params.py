@@ -56,4 +56,6 @@ AP_MU_RATE_MAX = 48  # rad/s: the bank command's rate limit
 AP_MU_CMD_TAU_S = 49  # its first-order lag
 AP_JET_PITCH_QBAR_MAX_PSF = 50  # the pitch jets work below this dynamic pressure
 AP_TAU_TDOT_LEAD_S = 51  # the skip-path lead's short filter
-N_AP = 52
+AP_K_MU_SKIP = 52  # f3's skip bank: rad of bank per (R/s) of heating below the reference (schedule skip_bank_scale)
+AP_K_ALPHA_HDOT = 53  # rad of alpha per ft/s of climb taken off (schedule hdot_gain_scale): the pull-out's rate term
+N_AP = 54

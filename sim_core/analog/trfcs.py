@@ -25,7 +25,12 @@ SV_SLOW_SCALE = 3
 SV_GUIDANCE_SCALE = 4
 SV_GLIDE_RATE = 5
 SV_SKIP_LEAD = 6
-N_SV = 7
+SV_SKIP_BANK = 7
+SV_HDOT_SCALE = 8
+N_SV = 9
+# a skip bank stays on the side it is on (no reversal through wings-level while it acts); from
+# wings-level it takes the guidance's (or pilot's) side
+SKIP_BANK_SIDE_RAD = math.radians(1.0)
 
 
 @kernel
@@ -65,6 +70,8 @@ def schedule_values(w, ap, sched, sv, s):
     sv[SV_SLOW_SCALE, s] = fg1(v, sched[0], sched[4])
     sv[SV_GUIDANCE_SCALE, s] = fg1(v, sched[0], sched[5])
     sv[SV_SKIP_LEAD, s] = fg1(v, sched[0], sched[6])
+    sv[SV_SKIP_BANK, s] = fg1(v, sched[0], sched[7])
+    sv[SV_HDOT_SCALE, s] = fg1(v, sched[0], sched[8])
     sv[SV_GLIDE_RATE, s] = equilibrium_glide_rate_per_s(v, ap[A.AP_LD_REF, s], ap[A.AP_VC_FPS, s], ap[A.AP_G0_FPS2, s])
 
 
@@ -86,6 +93,7 @@ def pitch_command(y, w, inp, ap, sv, nz_g, s):
     k_fast, k_slow, k_q = ap[A.AP_K_ALPHA_TDOT, s], ap[A.AP_K_ALPHA_TDOT_SLOW, s], ap[A.AP_K_ALPHA_Q, s]
     qbar_limit, k_qbar = ap[A.AP_QBAR_LIMIT_PSF, s], ap[A.AP_K_QBAR, s]
     nz_limit, k_nz = ap[A.AP_NZ_LIMIT_G, s], ap[A.AP_K_NZ, s]
+    k_hdot, hdot_scale, v, gamma = ap[A.AP_K_ALPHA_HDOT, s], sv[SV_HDOT_SCALE, s], w[Y.W_V_FPS, s], y[Y.Y_GAMMA, s]
     if mode == Y.CONTROL_FIXED:
         return fixed_alpha, 0.0
     tdot_ref = ts * glide_rate
@@ -106,6 +114,9 @@ def pitch_command(y, w, inp, ap, sv, nz_g, s):
     # two paths from the one sensor: the band-passed rate carries alpha-dot (eq. 53) and damps the
     # short period; the slowly filtered rate follows the sink rate and damps the skip
     alpha_cmd = alpha_ref + k_fast * (tdot_f - tdot_s) + k_slow * slow_scale * excess - k_q * q
+    # the pull-out's rate term (scheduled in V): the sink rate itself, without the skip path's
+    # 15 s lag, so alpha comes down as the fall is arrested, not after the climb has begun
+    alpha_cmd -= k_hdot * hdot_scale * v * math.sin(gamma)
     # authority limiters: more lift (higher alpha) when the dynamic pressure runs over its limit,
     # less when the load factor does; the load limit wins, being applied last
     if qbar > qbar_limit:
@@ -118,12 +129,15 @@ def pitch_command(y, w, inp, ap, sv, nz_g, s):
 
 
 @inline_kernel
-def bank_command(y, w, inp, ap, tdot_cmd_excess, s):
-    """mu_c (rad): f3 keeps the guidance's (or pilot's) bank inside a heating-dependent authority."""
+def bank_command(y, w, inp, ap, sv, tdot_cmd_excess, s):
+    """mu_c (rad): f3 keeps the guidance's (or pilot's) bank inside a heating-dependent authority,
+    and banks the lift out of the vertical while the heating runs below the reference at high
+    speed (the skip bank)."""
     mode = int(inp[Y.I_CONTROL_MODE, s])  # arrays read before the first branch, as in pitch_command
     fixed_bank, bank_trim = inp[Y.I_FIXED_BANK, s], inp[Y.I_BANK_TRIM, s]
     cr_error = guidance_error(w[Y.W_CR_ERR_FT, s], inp, Y.I_FROZEN_CR_FT, s)
     mu_max, k_mu, mu_min_limit, k_cr = ap[A.AP_MU_MAX, s], ap[A.AP_K_MU_TDOT, s], ap[A.AP_MU_MIN_LIMIT, s], ap[A.AP_K_CR, s]
+    k_skip, skip_scale, mu_now = ap[A.AP_K_MU_SKIP, s], sv[SV_SKIP_BANK, s], y[Y.Y_MU_CMD, s]
     if mode == Y.CONTROL_FIXED:
         return fixed_bank
     limit = mu_max - k_mu * max(0.0, tdot_cmd_excess)
@@ -132,6 +146,15 @@ def bank_command(y, w, inp, ap, tdot_cmd_excess, s):
         wanted = k_cr * cr_error
     else:
         wanted = bank_trim
+    # the skip bank: near circular speed the centrifugal relief leaves almost no weight for the
+    # lift to carry, so even the alpha floor's lift climbs out of the pull-out (the heating falls
+    # below the equilibrium-glide reference). Banking turns part of that lift sideways: the bank's
+    # size is at least k_skip s(V) times the heating's deficit, on the side the guidance (or the
+    # pilot) asks for, and once banked it stays on that side (a reversal passes wings-level)
+    skip = k_skip * skip_scale * max(0.0, -tdot_cmd_excess)
+    if skip > abs(wanted):
+        side = mu_now if abs(mu_now) > SKIP_BANK_SIDE_RAD else wanted
+        wanted = skip if side >= 0.0 else -skip
     return clamp(wanted, -limit, limit)
 
 

@@ -50,7 +50,8 @@ def param(index, convert=None, default=..., **bounds):
 
 class Schedule(FileModel):
     """alpha reference and limits against relative velocity, with two gain scales (default 1) and
-    the skip path's lead over the first pull-out (s, default 0)."""
+    the skip path's lead over the first pull-out (s, default 0), the skip bank's scale and the
+    pull-out's hdot term's scale (default 0)."""
 
     v_fps: list[float] = Field(..., min_length=2, max_length=MAX_SCHEDULE_POINTS)
     alpha_ref: list[float] = Field(..., min_length=2, max_length=MAX_SCHEDULE_POINTS)
@@ -59,11 +60,14 @@ class Schedule(FileModel):
     slow_gain_scale: list[float] = Field(None, min_length=2, max_length=MAX_SCHEDULE_POINTS)
     guidance_gain_scale: list[float] = Field(None, min_length=2, max_length=MAX_SCHEDULE_POINTS)
     skip_lead_s: list[float] = Field(None, min_length=2, max_length=MAX_SCHEDULE_POINTS)  # default 0: no lead
+    skip_bank_scale: list[float] = Field(None, min_length=2, max_length=MAX_SCHEDULE_POINTS)  # default 0: no skip bank
+    hdot_gain_scale: list[float] = Field(None, min_length=2, max_length=MAX_SCHEDULE_POINTS)  # default 0: no hdot term
 
     @model_validator(mode="after")
     def _one_point_per_velocity(self):
         n = len(self.v_fps)
-        for key in ("alpha_ref", "alpha_min", "alpha_max", "slow_gain_scale", "guidance_gain_scale", "skip_lead_s"):
+        for key in ("alpha_ref", "alpha_min", "alpha_max", "slow_gain_scale", "guidance_gain_scale", "skip_lead_s",
+                    "skip_bank_scale", "hdot_gain_scale"):
             values = getattr(self, key)
             if values is not None and len(values) != n:
                 raise ValueError(f"{key} has {len(values)} points, v_fps {n}")
@@ -79,6 +83,7 @@ class Pitch(FileModel):
     tdot_slow_filter_tau_s: float = param(A.AP_TAU_TDOT_SLOW_S, gt=0.0)
     skip_lead_filter_tau_s: float = param(A.AP_TAU_TDOT_LEAD_S, default=1.0, gt=0.0)
     k_alpha_q_deg_per_dps: float = param(A.AP_K_ALPHA_Q, default=0.0)
+    k_alpha_hdot_deg_per_fps: float = param(A.AP_K_ALPHA_HDOT, deg, default=0.0, ge=0.0)
     ld_ref: float = param(A.AP_LD_REF, gt=0.0)
     vc_fps: float = param(A.AP_VC_FPS, gt=0.0)
     nz_limit_g: float = param(A.AP_NZ_LIMIT_G, gt=0.0)
@@ -95,6 +100,7 @@ class Guidance(FileModel):
     mu_max_deg: float = param(A.AP_MU_MAX, deg, ge=0.0, le=180.0)
     k_mu_tdot_deg_per_R_s: float = param(A.AP_K_MU_TDOT, deg)
     mu_min_limit_deg: float = param(A.AP_MU_MIN_LIMIT, deg, ge=0.0, le=180.0)
+    k_mu_skip_deg_per_R_s: float = param(A.AP_K_MU_SKIP, deg, default=0.0, ge=0.0)
     ts_guidance_limit_R: float = param(A.AP_TS_GUIDANCE_LIMIT_R, gt=0.0)
 
 
