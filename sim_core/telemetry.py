@@ -40,6 +40,46 @@ def write_telemetry_csv(rows: np.ndarray, path: Path):
             f.write(",".join(cells) + "\n")
 
 
+# the issue-11 claim's bounds on "the target reached" at the end of entry
+TARGET_RANGE_NM = 10.0
+TARGET_CROSS_NM = 2.0
+
+
+def target_outcome(scenario, last, end_reason: str) -> dict:
+    """Whether the entry ended at its target (range to go and cross range inside the bounds) and,
+    if not, why, in words: what ended the run, and how far short, past or off track it was (the
+    range to go is a distance; the target lies behind when the heading error exceeds 90 deg)."""
+    rtg, crtg = float(last[C.CH_RTG_NM]), float(last[C.CH_CRTG_NM])
+    behind = abs(float(last[C.CH_HEADING_ERR_DEG])) > 90.0
+    reached = abs(rtg) <= TARGET_RANGE_NM and abs(crtg) <= TARGET_CROSS_NM
+    mode = str(scenario.control.get("mode", "auto")) if model_has_control(scenario) else "none"
+    if reached:
+        reason = f"reached: {rtg:.1f} nm to go, {crtg:.1f} nm cross range"
+    else:
+        where = []
+        if abs(rtg) > TARGET_RANGE_NM:
+            where.append(f"{abs(rtg):.0f} nm past the target" if behind else f"{abs(rtg):.0f} nm short")
+        if abs(crtg) > TARGET_CROSS_NM:
+            where.append(f"{abs(crtg):.0f} nm off track")
+        if end_reason != "end_of_entry_velocity":
+            why = f"the run ended on {end_reason} before the end-of-entry speed"
+        elif mode != "auto":
+            why = f"no guidance flew it (control mode {mode})"
+        elif abs(rtg) > TARGET_RANGE_NM and behind:
+            why = "the entry had more energy than the target's range could take"
+        elif abs(rtg) > TARGET_RANGE_NM:
+            why = (f"the end-of-entry speed ({float(last[C.CH_V_FPS]):.0f} ft/s) came with the down-range error at "
+                   f"{float(last[C.CH_DR_ERR_NM]):.0f} nm: the entry's energy did not reach the target")
+        else:
+            why = "the guidance did not null its errors by the end-of-entry speed"
+        reason = f"not reached: {', '.join(where)}; {why}"
+    return {"reached": bool(reached), "rtg_nm": rtg, "crtg_nm": crtg, "reason": reason}
+
+
+def model_has_control(scenario) -> bool:
+    return getattr(scenario, "model", "hybrid") == "hybrid"
+
+
 def summarize(scenario, rows: np.ndarray, reason: EndReason, wall_s: float, model: str) -> dict:
     last = rows[-1]
     t_end = float(last[C.CH_T_S])
@@ -56,6 +96,7 @@ def summarize(scenario, rows: np.ndarray, reason: EndReason, wall_s: float, mode
         "final": {name: float(last[C.CHANNEL_NAMES.index(name)]) for name in (
             "h_ft", "lat_deg", "lon_deg", "v_fps", "gamma_deg", "sigma_deg", "rtg_nm", "crtg_nm",
             "dr_err_nm", "cr_err_nm", "qts_btu_ft2")},
+        "target": target_outcome(scenario, last, END_REASON_NAMES.get(reason, reason.name.lower())),
         "wall_time_s": wall_s,
         "times_real_time": t_end / wall_s if wall_s > 0 else float("inf"),
     }

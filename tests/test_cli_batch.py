@@ -183,6 +183,8 @@ def test_summary_has_every_field(good_run):
         assert set(s["peaks"][key]) >= {"value", "t_s"}, key
     for key in ("h_ft", "lat_deg", "lon_deg", "rtg_nm", "crtg_nm", "dr_err_nm", "cr_err_nm"):
         assert key in s["final"], key
+    # the 20 s run ends on tf far from its target: the verdict says so, and why
+    assert s["target"]["reached"] is False and "the run ended on tf" in s["target"]["reason"]
 
 
 def test_summary_end_and_timing_are_sane(good_run):

@@ -1,10 +1,11 @@
 #!/usr/bin/env python3
 """What each element of the TRFCS design does: fly the nominal entry, the steep dispersion, the
-nominal entry with its guidance failing hard-over at 100 s and the nominal entry with 12 % more
-drag, with one element changed at a time, and print the seed's figures of merit. Writes nothing but a
-temporary control-law file. Run from the repository root:
+nominal entry with its guidance failing hard-over at 100 s, the nominal entry with 12 % more
+drag and the fast steep entry (-1.8 deg, 24,500 ft/s), with one element changed at a time (on
+all cores), and print the seed's figures of merit. Writes nothing but temporary control-law
+files. Run from the repository root:
 
-    python tools/trfcs_ablation.py [--markdown]
+    python tools/trfcs_ablation.py [--markdown] [--only TEXT]   (--only: the variants whose label holds TEXT, and the design)
 """
 
 import copy
@@ -29,6 +30,11 @@ VARIANTS = {
     "no skip path (k_ph = 0)": {"k_alpha_tdot_slow_deg_per_R_s": "0.0"},
     "no skip-path lead (issue 11)": {"skip_lead_s": "[0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]"},
     "skip-path lead 4 s": {"skip_lead_s": "[0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 4.0, 4.0]"},
+    "skip bank on (100 deg per R/s)": {"k_mu_skip_deg_per_R_s": "100.0"},
+    "pull-out hdot term on (0.3 deg per ft/s)": {"k_alpha_hdot_deg_per_fps": "0.3"},
+    "skip bank and hdot term on, floor 12 deg near circular speed, k_dr 0.012 (trfcs_skip_bank.toml)": {
+        "k_mu_skip_deg_per_R_s": "100.0", "k_alpha_hdot_deg_per_fps": "0.3", "k_dr_R_s_per_nm": "0.012",
+        "alpha_min": "[10.0, 10.0, 14.0, 15.0, 15.0, 15.0, 15.0, 14.0, 12.0, 12.0]"},
     "pitch jets only below 10 psf (before issue 11)": {"pitch_qbar_max_psf": "10.0"},
     "skip path filter 3 s": {"tdot_slow_filter_tau_s": "3.0"},
     "skip gain not cut at low V": {"slow_gain_scale": "[1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0]"},
@@ -44,22 +50,38 @@ VARIANTS = {
 
 
 CASES = (("nominal", None), ("steep", ("initial", "flight_path_deg", -1.5)), ("wild", "wild"),
-         ("drag+12%", ("dispersion", "cd_scale", 1.12)))
+         ("drag+12%", ("dispersion", "cd_scale", 1.12)),
+         ("fast steep", (("initial", "flight_path_deg", -1.8), ("initial", "velocity_fps", 24500.0))))
+
+
+def _fly(doc):
+    """One entry's row of figures (a process-pool worker: the telemetry stays in the worker)."""
+    result = run_batch(scenario_from_dict(doc))
+    s = result.summary
+    return (f"{rise_after_first_pullout_ft(result.rows):.0f}", f"{s['peaks']['Ts_R']['value']:.0f}",
+            f"{s['peaks']['qbar_psf']['value']:.0f}", f"{s['peaks']['nz_g']['value']:.2f}",
+            f"{s['final']['rtg_nm']:.1f}", "" if s["end_reason"] == "end_of_entry_velocity" else s["end_reason"])
 
 
 def main():
+    from concurrent.futures import ProcessPoolExecutor
+
     markdown = "--markdown" in sys.argv[1:]  # the rows of docs/trfcs_design.md's table
+    only = sys.argv[sys.argv.index("--only") + 1] if "--only" in sys.argv[1:] else None
     design = (ROOT / "assets" / "trfcs.toml").read_text()
     base = tomllib.loads(resolve_scenario_path("nominal").read_text())
     if not markdown:
         print(f"{'variant':30s} {'case':9s} {'skip ft':>8s} {'Ts R':>6s} {'qbar':>6s} {'nz':>5s} {'miss nm':>8s}")
     with tempfile.TemporaryDirectory() as tmp:
-        for label, subs in VARIANTS.items():
+        jobs = []
+        for n, (label, subs) in enumerate(VARIANTS.items()):
+            if only and subs and only not in label:
+                continue
             text = design
             for key, value in subs.items():
-                text, n = re.subn(rf"^({key}\s*=\s*)[^#\n]+", rf"\g<1>{value}  ", text, flags=re.M)
-                assert n == 1, key
-            path = Path(tmp) / "variant.toml"
+                text, count = re.subn(rf"^({key}\s*=\s*)[^#\n]+", rf"\g<1>{value}  ", text, flags=re.M)
+                assert count == 1, key
+            path = Path(tmp) / f"variant{n}.toml"
             path.write_text(text)
             for case, mod in CASES:
                 doc = copy.deepcopy(base)
@@ -67,17 +89,17 @@ def main():
                 if mod == "wild":
                     doc["events"] = [{"t_s": 100.0, "failure": "guidance_wild"}]
                 elif mod:
-                    doc.setdefault(mod[0], {})[mod[1]] = mod[2]
-                result = run_batch(scenario_from_dict(doc))
-                s = result.summary
-                cells = (label, case, f"{rise_after_first_pullout_ft(result.rows):.0f}", f"{s['peaks']['Ts_R']['value']:.0f}",
-                         f"{s['peaks']['qbar_psf']['value']:.0f}", f"{s['peaks']['nz_g']['value']:.2f}",
-                         f"{s['final']['rtg_nm']:.1f}", "" if s["end_reason"] == "end_of_entry_velocity" else s["end_reason"])
+                    for section, key, value in (mod if isinstance(mod[0], tuple) else (mod,)):
+                        doc.setdefault(section, {})[key] = value
+                jobs.append(((label, case), doc))
+        with ProcessPoolExecutor() as pool:  # all cores: the entries are independent
+            for (label, case), figures in zip((j[0] for j in jobs), pool.map(_fly, [j[1] for j in jobs])):
+                cells = (label, case) + figures
                 if markdown:
-                    print("| " + " | ".join(cells) + " |")
+                    print("| " + " | ".join(cells) + " |", flush=True)
                 else:
                     print(f"{cells[0]:30s} {cells[1]:9s} {cells[2]:>8s} {cells[3]:>6s} {cells[4]:>6s} {cells[5]:>5s} "
-                          f"{cells[6]:>8s}  {cells[7]}")
+                          f"{cells[6]:>8s}  {cells[7]}", flush=True)
 
 
 if __name__ == "__main__":

@@ -28,8 +28,8 @@ SV_SKIP_LEAD = 6
 SV_SKIP_BANK = 7
 SV_HDOT_SCALE = 8
 N_SV = 9
-# a skip bank stays on the side it is on (no reversal through wings-level while it acts); from
-# wings-level it takes the guidance's (or pilot's) side
+# a skip bank keeps the side it is on (a reversal would pass wings level, where the lift climbs);
+# from wings level it takes the guidance's (or the pilot's) side
 SKIP_BANK_SIDE_RAD = math.radians(1.0)
 
 
@@ -150,7 +150,7 @@ def bank_command(y, w, inp, ap, sv, tdot_cmd_excess, s):
     # lift to carry, so even the alpha floor's lift climbs out of the pull-out (the heating falls
     # below the equilibrium-glide reference). Banking turns part of that lift sideways: the bank's
     # size is at least k_skip s(V) times the heating's deficit, on the side the guidance (or the
-    # pilot) asks for, and once banked it stays on that side (a reversal passes wings-level)
+    # pilot) asks for, and once banked it keeps that side
     skip = k_skip * skip_scale * max(0.0, -tdot_cmd_excess)
     if skip > abs(wanted):
         side = mu_now if abs(mu_now) > SKIP_BANK_SIDE_RAD else wanted
