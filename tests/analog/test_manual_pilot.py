@@ -28,12 +28,13 @@ def test_manual_peaks_comparable_to_automatic(case):
     auto = run_batch(scenario).summary
     assert manual["end_reason"] == "end_of_entry_velocity"
     peak = lambda s, k: s["peaks"][k]["value"]  # noqa: E731
-    # "comparable": the seed gives no number. Stagnation temperature within 3 % (a tenth of the
-    # fixed-vs-automatic difference is 0.5 %), dynamic pressure within 10 % and load factor within
-    # 25 %, the issue's own spreads for "nearly independent of initial conditions"
+    # the claim: within 10 % of the automatic entry's peaks. Stagnation temperature held
+    # tighter, to 3 % (a tenth of the fixed-vs-automatic difference is 0.5 %). Measured 2026-12-17:
+    # Ts 0.0 / 0.0 / -1.1 %, qbar 0.0 / +3.4 / -1.1 %, nz 0.0 / -0.3 / -0.1 % (nominal, shallow,
+    # target_north; also -1.7 deg / 24,400 ft/s, not flown here: 0.0, +3.6, -0.4 %)
     assert peak(manual, "Ts_R") == pytest.approx(peak(auto, "Ts_R"), rel=0.03)
     assert peak(manual, "qbar_psf") == pytest.approx(peak(auto, "qbar_psf"), rel=0.10)
-    assert peak(manual, "nz_g") == pytest.approx(peak(auto, "nz_g"), rel=0.25)
+    assert peak(manual, "nz_g") == pytest.approx(peak(auto, "nz_g"), rel=0.10)
     assert peak(manual, "nz_g") < 3.0 and peak(manual, "qbar_psf") < 400.0
     # the pilot brings the vehicle to the end-of-entry point, less precisely than the guidance
     assert abs(manual["final"]["rtg_nm"]) < 75.0 and abs(manual["final"]["crtg_nm"]) < 5.0
