@@ -45,3 +45,16 @@ def test_ci_script_has_no_failure_hiding_lists():
     offenders = [ln for ln in commands if "&&" in ln or "|| true" in ln]
     assert not offenders, offenders
     assert any("export CI=true" in ln for ln in lines)
+
+
+def test_ci_runs_the_readmes_test_command():
+    """CI runs what the README tells a user to run: the same pytest options (the quick start's
+    second command), so that neither can drift from the other."""
+    readme = (ROOT / "README.md").read_text()
+    quick = re.search(r"pip install -e '\.\[test\]' && \.venv/bin/python -m pytest(.*)", readme)
+    assert quick, "README: the quick start's test command"
+    readme_opts = quick.group(1).split()
+    ci_line = next(ln for ln in (ROOT / ".ci" / "run").read_text().splitlines()
+                   if ln.startswith(".venv/bin/python -m pytest"))
+    ci_opts = [o for o in ci_line.split()[3:] if o != "-q"]
+    assert ci_opts == readme_opts, (ci_opts, readme_opts)

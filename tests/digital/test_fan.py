@@ -169,12 +169,13 @@ def test_runs_that_cannot_share_a_fan_are_refused():
     a = scenario_from_dict(_doc("nominal_3dof"), name="a")
     b = scenario_from_dict(_doc("nominal_3dof", **{"run.stop_altitude_ft": 60000.0}), name="b")
     hybrid = scenario_from_dict(_doc("nominal_fixed"), name="h")
-    assert fan_key(hybrid) is None
+    # a hybrid run flies in a hybrid fan (sim_core.hybrid_fan), never beside 3dof runs
+    assert fan_key(hybrid) is not None and fan_key(hybrid) != fan_key(a)
     assert fan_key(a) != fan_key(b)
     with pytest.raises(ValueError, match="fan_key"):
         fly_scenarios([a, b])
     with pytest.raises(ValueError, match="fan_key"):
-        fly_scenarios([hybrid])
+        fly_scenarios([a, hybrid])
     assert ALPHA_HELD.shape == (0,)
 
 
