@@ -46,6 +46,8 @@ VARIANTS = {
     "guidance bias not faded near Ts limit": {"ts_guidance_limit_R": "1.0e9"},
     "no bank rate limit": {"bank_rate_max_deg_s": "1000.0", "bank_command_tau_s": "0.01"},
     "roll/yaw jets only below 10 psf": {"qbar_max_psf": "10.0"},
+    "cross-range gain not scheduled (before the cross-range law)": {
+        "cross_range_gain_scale": "[1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0]"},
 }
 
 

@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """Fly the TRFCS's held-out corridor states (issue 11: gamma -1.4..-2.0 deg x V 24,000..24,500 ft/s,
-the fast corner, the nominal with C_L -12 %, the shallow slow state, heading +-5 deg) with a
+the fast corner, the nominal with C_L -12 %, the shallow slow state, headings +-5..10 deg alone
+and with gamma / V off nominal) with a
 control-law file, and print climb after the first pull-out, miss, peaks and alpha's minimum after
 60 s (docs/trfcs_design.md's tables). Two workers. Run from the repository root:
 
@@ -33,6 +34,12 @@ def states():
     out["-1.3/23700"] = {"initial": {"flight_path_deg": -1.3, "velocity_fps": 23700.0}}
     out["heading +5"] = {"initial": {"heading_deg": 5.0}}
     out["heading -5"] = {"initial": {"heading_deg": -5.0}}
+    # the lateral guidance's held-out set (docs/trfcs_design.md, "The cross-range law"): headings
+    # about the nominal, alone and with gamma / V inside the corridor
+    for psi in (-10.0, -8.0, 8.0, 10.0):
+        out[f"heading {psi:+.0f}"] = {"initial": {"heading_deg": psi}}
+    for g, v, psi in ((-1.0, 24000.0, 10.0), (-1.45, 23750.0, -8.0), (-1.6, 24250.0, 10.0), (-1.2, 24250.0, -10.0)):
+        out[f"{g}/{v:.0f} {psi:+.0f}"] = {"initial": {"flight_path_deg": g, "velocity_fps": v, "heading_deg": psi}}
     return out
 
 

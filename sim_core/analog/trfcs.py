@@ -27,7 +27,8 @@ SV_GLIDE_RATE = 5
 SV_SKIP_LEAD = 6
 SV_SKIP_BANK = 7
 SV_HDOT_SCALE = 8
-N_SV = 9
+SV_CR_GAIN_SCALE = 9
+N_SV = 10
 # a skip bank keeps the side it is on (a reversal would pass wings level, where the lift climbs);
 # from wings level it takes the guidance's (or the pilot's) side
 SKIP_BANK_SIDE_RAD = math.radians(1.0)
@@ -72,6 +73,7 @@ def schedule_values(w, ap, sched, sv, s):
     sv[SV_SKIP_LEAD, s] = fg1(v, sched[0], sched[6])
     sv[SV_SKIP_BANK, s] = fg1(v, sched[0], sched[7])
     sv[SV_HDOT_SCALE, s] = fg1(v, sched[0], sched[8])
+    sv[SV_CR_GAIN_SCALE, s] = fg1(v, sched[0], sched[9])
     sv[SV_GLIDE_RATE, s] = equilibrium_glide_rate_per_s(v, ap[A.AP_LD_REF, s], ap[A.AP_VC_FPS, s], ap[A.AP_G0_FPS2, s])
 
 
@@ -138,12 +140,17 @@ def bank_command(y, w, inp, ap, sv, tdot_cmd_excess, s):
     cr_error = guidance_error(w[Y.W_CR_ERR_FT, s], inp, Y.I_FROZEN_CR_FT, s)
     mu_max, k_mu, mu_min_limit, k_cr = ap[A.AP_MU_MAX, s], ap[A.AP_K_MU_TDOT, s], ap[A.AP_MU_MIN_LIMIT, s], ap[A.AP_K_CR, s]
     k_skip, skip_scale, mu_now = ap[A.AP_K_MU_SKIP, s], sv[SV_SKIP_BANK, s], y[Y.Y_MU_CMD, s]
+    cr_scale = sv[SV_CR_GAIN_SCALE, s]
     if mode == Y.CONTROL_FIXED:
         return fixed_bank
     limit = mu_max - k_mu * max(0.0, tdot_cmd_excess)
     limit = max(limit, mu_min_limit)
     if mode == Y.CONTROL_AUTO:
-        wanted = k_cr * cr_error
+        # the cross-range gain is scheduled with V (schedule cross_range_gain_scale): a heading
+        # turned early costs little cross range per degree but much range per degree of bank, so
+        # the gain is small near circular speed, where the range flown per unit of ln V is largest,
+        # and firm at low speed, where the cross range must close (docs/trfcs_design.md)
+        wanted = k_cr * cr_scale * cr_error
     else:
         wanted = bank_trim
     # the skip bank: near circular speed the centrifugal relief leaves almost no weight for the

@@ -51,7 +51,7 @@ def param(index, convert=None, default=..., **bounds):
 class Schedule(FileModel):
     """alpha reference and limits against relative velocity, with two gain scales (default 1) and
     the skip path's lead over the first pull-out (s, default 0), the skip bank's scale and the
-    pull-out's hdot term's scale (default 0)."""
+    pull-out's hdot term's scale (default 0), and the cross-range gain's scale (default 1)."""
 
     v_fps: list[float] = Field(..., min_length=2, max_length=MAX_SCHEDULE_POINTS)
     alpha_ref: list[float] = Field(..., min_length=2, max_length=MAX_SCHEDULE_POINTS)
@@ -62,12 +62,14 @@ class Schedule(FileModel):
     skip_lead_s: list[float] = Field(None, min_length=2, max_length=MAX_SCHEDULE_POINTS)  # default 0: no lead
     skip_bank_scale: list[float] = Field(None, min_length=2, max_length=MAX_SCHEDULE_POINTS)  # default 0: no skip bank
     hdot_gain_scale: list[float] = Field(None, min_length=2, max_length=MAX_SCHEDULE_POINTS)  # default 0: no hdot term
+    # the cross-range gain's scale (guidance.k_cr_deg_per_nm x this), default 1
+    cross_range_gain_scale: list[float] = Field(None, min_length=2, max_length=MAX_SCHEDULE_POINTS)
 
     @model_validator(mode="after")
     def _one_point_per_velocity(self):
         n = len(self.v_fps)
         for key in ("alpha_ref", "alpha_min", "alpha_max", "slow_gain_scale", "guidance_gain_scale", "skip_lead_s",
-                    "skip_bank_scale", "hdot_gain_scale"):
+                    "skip_bank_scale", "hdot_gain_scale", "cross_range_gain_scale"):
             values = getattr(self, key)
             if values is not None and len(values) != n:
                 raise ValueError(f"{key} has {len(values)} points, v_fps {n}")

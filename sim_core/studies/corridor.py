@@ -45,7 +45,7 @@ def _base():
 
 def _fly(docs):
     """Fly 3dof scenario documents as fans; results rows in order (peak_Ts_R, peak_nz_g, ...)."""
-    from sim_core.digital.fan import fan_key, fly_scenarios
+    from sim_core.studies.fan_runs import fan_key, fly_scenarios
 
     scenarios = [scenario_from_dict(d) for d in docs]
     groups = {}
