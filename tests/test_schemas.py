@@ -96,6 +96,8 @@ CASES = [
     ("trfcs", "missing", ("guidance", "k_cr_deg_per_nm"), DELETE, "guidance.k_cr_deg_per_nm"),
     ("trfcs", "inf", ("jets", "qbar_max_psf"), math.inf, "jets.qbar_max_psf"),
     ("trfcs", "nan", ("pitch", "schedule", "alpha_max", 2), math.nan, "pitch.schedule.alpha_max[2]"),
+    ("trfcs", "negative cross-range gain scale", ("pitch", "schedule", "cross_range_gain_scale", 3), -0.5,
+     "pitch.schedule.cross_range_gain_scale[3]"),
     ("sweep", "unknown key", ("grid_size",), 3, "grid_size"),
     ("sweep", "wrong type", ("save_telemetry",), 1, "save_telemetry"),
     ("sweep", "out of range", ("grid", "initial.velocity_fps"), {"start": 1.0, "stop": 2.0, "step": -1.0},

@@ -146,10 +146,11 @@ def bank_command(y, w, inp, ap, sv, tdot_cmd_excess, s):
     limit = mu_max - k_mu * max(0.0, tdot_cmd_excess)
     limit = max(limit, mu_min_limit)
     if mode == Y.CONTROL_AUTO:
-        # the cross-range gain is scheduled with V (schedule cross_range_gain_scale): a heading
-        # turned early costs little cross range per degree but much range per degree of bank, so
-        # the gain is small near circular speed, where the range flown per unit of ln V is largest,
-        # and firm at low speed, where the cross range must close (docs/trfcs_design.md)
+        # the cross-range gain is scheduled with V (schedule cross_range_gain_scale): a bank costs
+        # the most range near circular speed, where the range flown per unit of ln V is largest,
+        # and over the first pull-out; late in the entry the down-range loop cannot buy the range
+        # back. So the gain is small near circular speed, the turn flown at mid speed, and firm at
+        # low speed, where the last nm must close (docs/trfcs_design.md, "The cross-range law")
         wanted = k_cr * cr_scale * cr_error
     else:
         wanted = bank_trim

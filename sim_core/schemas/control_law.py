@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Callable
+from typing import Annotated, Callable
 
 from pydantic import Field, model_validator
 
@@ -62,8 +62,10 @@ class Schedule(FileModel):
     skip_lead_s: list[float] = Field(None, min_length=2, max_length=MAX_SCHEDULE_POINTS)  # default 0: no lead
     skip_bank_scale: list[float] = Field(None, min_length=2, max_length=MAX_SCHEDULE_POINTS)  # default 0: no skip bank
     hdot_gain_scale: list[float] = Field(None, min_length=2, max_length=MAX_SCHEDULE_POINTS)  # default 0: no hdot term
-    # the cross-range gain's scale (guidance.k_cr_deg_per_nm x this), default 1
-    cross_range_gain_scale: list[float] = Field(None, min_length=2, max_length=MAX_SCHEDULE_POINTS)
+    # the cross-range gain's scale (guidance.k_cr_deg_per_nm x this), default 1; never negative (a
+    # negative gain banks away from the target)
+    cross_range_gain_scale: list[Annotated[float, Field(ge=0.0)]] = Field(None, min_length=2,
+                                                                         max_length=MAX_SCHEDULE_POINTS)
 
     @model_validator(mode="after")
     def _one_point_per_velocity(self):
