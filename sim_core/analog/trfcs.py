@@ -31,6 +31,14 @@ N_SV = 9
 # a skip bank keeps the side it is on (a reversal would pass wings level, where the lift climbs);
 # from wings level it takes the guidance's (or the pilot's) side
 SKIP_BANK_SIDE_RAD = math.radians(1.0)
+# the skip bank as a phase of the entry (guidance.skip_bank_end_climb_ft > 0): armed from the start,
+# it counts the feet climbed (Y_SKIP_PHASE) and ends, latched, when the heating is back at its
+# reference after that much climb (so the pull-out's noise near hdot = 0 does not end it). The latch
+# drives the state past SKIP_LATCHING_FT (no climb reaches it), where it runs on by itself, to
+# SKIP_ENDED_FT within a fraction of a second
+SKIP_LATCHING_FT = 1.0e6
+SKIP_ENDED_FT = 1.0e7
+SKIP_LATCH_RATE_FT_S = 1.0e8
 
 
 @kernel
@@ -138,6 +146,7 @@ def bank_command(y, w, inp, ap, sv, tdot_cmd_excess, s):
     cr_error = guidance_error(w[Y.W_CR_ERR_FT, s], inp, Y.I_FROZEN_CR_FT, s)
     mu_max, k_mu, mu_min_limit, k_cr = ap[A.AP_MU_MAX, s], ap[A.AP_K_MU_TDOT, s], ap[A.AP_MU_MIN_LIMIT, s], ap[A.AP_K_CR, s]
     k_skip, skip_scale, mu_now = ap[A.AP_K_MU_SKIP, s], sv[SV_SKIP_BANK, s], y[Y.Y_MU_CMD, s]
+    skip_ended = y[Y.Y_SKIP_PHASE, s] >= SKIP_LATCHING_FT
     if mode == Y.CONTROL_FIXED:
         return fixed_bank
     limit = mu_max - k_mu * max(0.0, tdot_cmd_excess)
@@ -151,11 +160,24 @@ def bank_command(y, w, inp, ap, sv, tdot_cmd_excess, s):
     # below the equilibrium-glide reference). Banking turns part of that lift sideways: the bank's
     # size is at least k_skip s(V) times the heating's deficit, on the side the guidance (or the
     # pilot) asks for, and once banked it keeps that side
-    skip = k_skip * skip_scale * max(0.0, -tdot_cmd_excess)
+    skip = 0.0 if skip_ended else k_skip * skip_scale * max(0.0, -tdot_cmd_excess)
     if skip > abs(wanted):
         side = mu_now if abs(mu_now) > SKIP_BANK_SIDE_RAD else wanted
         wanted = skip if side >= 0.0 else -skip
     return clamp(wanted, -limit, limit)
+
+
+@inline_kernel
+def skip_phase_rate(y, w, ap, tdot_cmd_excess, s):
+    """d/dt of Y_SKIP_PHASE: the climb rate while the vehicle climbs, the latch's rate once it
+    has climbed guidance.skip_bank_end_climb_ft and the heating is back at its reference, nothing
+    after or when that key is 0 (the skip bank's phase, see SKIP_ENDED_FT)."""
+    phase, v, gamma, arm_ft = y[Y.Y_SKIP_PHASE, s], w[Y.W_V_FPS, s], y[Y.Y_GAMMA, s], ap[A.AP_SKIP_END_CLIMB_FT, s]
+    if arm_ft <= 0.0 or phase >= SKIP_ENDED_FT:
+        return 0.0
+    if phase >= SKIP_LATCHING_FT or (phase >= arm_ft and tdot_cmd_excess >= 0.0):
+        return SKIP_LATCH_RATE_FT_S
+    return max(0.0, v * math.sin(gamma))
 
 
 @kernel

@@ -1,0 +1,65 @@
+"""f3's skip bank as a phase of the entry (guidance.skip_bank_end_climb_ft, sim_core/analog/trfcs.py):
+the analog state Y_SKIP_PHASE counts the feet climbed, latches once the vehicle has climbed that
+far and the heating is back at its reference, and the skip bank is off from then on. The kernels
+are called directly (no flight): the values in, the rate and the bank out."""
+
+import math
+
+import numpy as np
+
+from sim_core.analog import params as A
+from sim_core.analog import state as Y
+from sim_core.analog import trfcs as T
+
+V_FPS = 24000.0
+K_SKIP_DEG_PER_R_S = 100.0
+
+
+def _arrays(phase_ft, gamma_deg, arm_ft):
+    y = np.zeros((Y.N_Y, 1))
+    w = np.zeros((Y.N_WORDS, 1))
+    ap = np.zeros((A.N_AP, 1))
+    inp = np.zeros((Y.N_INPUTS, 1))
+    sv = np.zeros((T.N_SV, 1))
+    y[Y.Y_SKIP_PHASE, 0] = phase_ft
+    y[Y.Y_GAMMA, 0] = math.radians(gamma_deg)
+    w[Y.W_V_FPS, 0] = V_FPS
+    ap[A.AP_SKIP_END_CLIMB_FT, 0] = arm_ft
+    ap[A.AP_K_MU_SKIP, 0] = math.radians(K_SKIP_DEG_PER_R_S)
+    ap[A.AP_MU_MAX, 0] = math.radians(60.0)
+    ap[A.AP_MU_MIN_LIMIT, 0] = math.radians(15.0)
+    inp[Y.I_CONTROL_MODE, 0] = Y.CONTROL_AUTO
+    sv[T.SV_SKIP_BANK, 0] = 1.0
+    return y, w, ap, inp, sv
+
+
+def test_the_phase_counts_the_climb_until_the_heating_is_back():
+    y, w, ap, _, _ = _arrays(0.0, 0.5, 50.0)
+    # climbing, heating below its reference: the rate is the climb rate V sin(gamma)
+    assert math.isclose(T.skip_phase_rate(y, w, ap, -0.2, 0), V_FPS * math.sin(math.radians(0.5)))
+    # sinking before the arming climb: nothing (the pull-out's noise near hdot = 0)
+    y, w, ap, _, _ = _arrays(20.0, -0.5, 50.0)
+    assert T.skip_phase_rate(y, w, ap, 0.3, 0) == 0.0
+    # armed and the heating back at its reference: the latch's rate, which then runs on by itself
+    y, w, ap, _, _ = _arrays(60.0, -0.5, 50.0)
+    assert T.skip_phase_rate(y, w, ap, 0.0, 0) == T.SKIP_LATCH_RATE_FT_S
+    y, w, ap, _, _ = _arrays(2.0 * T.SKIP_LATCHING_FT, -0.5, 50.0)
+    assert T.skip_phase_rate(y, w, ap, -1.0, 0) == T.SKIP_LATCH_RATE_FT_S
+    # ended: nothing, whatever the climb or the heating
+    y, w, ap, _, _ = _arrays(T.SKIP_ENDED_FT, 2.0, 50.0)
+    assert T.skip_phase_rate(y, w, ap, -1.0, 0) == 0.0
+
+
+def test_an_end_climb_of_zero_keeps_the_standing_skip_bank():
+    # the shipped file's 0: the state never moves, so replay and the fan see the old law
+    y, w, ap, _, _ = _arrays(0.0, 1.0, 0.0)
+    assert T.skip_phase_rate(y, w, ap, -1.0, 0) == 0.0
+
+
+def test_the_skip_bank_is_off_once_the_phase_has_latched():
+    deficit_R_s = 0.3  # heating below its reference: the skip bank asks for 30 deg
+    y, w, ap, inp, sv = _arrays(100.0, 0.5, 50.0)
+    assert math.isclose(math.degrees(T.bank_command(y, w, inp, ap, sv, -deficit_R_s, 0)),
+                        K_SKIP_DEG_PER_R_S * deficit_R_s)
+    y, w, ap, inp, sv = _arrays(T.SKIP_LATCHING_FT, 0.5, 50.0)
+    assert T.bank_command(y, w, inp, ap, sv, -deficit_R_s, 0) == 0.0  # the guidance's bank (no error)
