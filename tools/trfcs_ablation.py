@@ -38,6 +38,10 @@ VARIANTS = {
     "the same, the skip bank ending (latched) after 50 ft of climb with the heating back": {
         "k_mu_skip_deg_per_R_s": "100.0", "k_alpha_hdot_deg_per_fps": "0.3", "k_dr_R_s_per_nm": "0.012",
         "alpha_min": "[10.0, 10.0, 14.0, 15.0, 15.0, 15.0, 15.0, 14.0, 12.0, 12.0]", "skip_bank_end_climb_ft": "50.0"},
+    "the same, standing, with the down-range loop at half over the pull-out, kept from raising alpha": {
+        "k_mu_skip_deg_per_R_s": "100.0", "k_alpha_hdot_deg_per_fps": "0.3", "k_dr_R_s_per_nm": "0.012",
+        "alpha_min": "[10.0, 10.0, 14.0, 15.0, 15.0, 15.0, 15.0, 14.0, 12.0, 12.0]", "dr_bias_raise_cut": "1.0",
+        "guidance_gain_scale": "[1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 0.5, 0.0]"},
     "pitch jets only below 10 psf (before issue 11)": {"pitch_qbar_max_psf": "10.0"},
     "skip path filter 3 s": {"tdot_slow_filter_tau_s": "3.0"},
     "skip gain not cut at low V": {"slow_gain_scale": "[1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0]"},

@@ -59,4 +59,5 @@ AP_TAU_TDOT_LEAD_S = 51  # the skip-path lead's short filter
 AP_K_MU_SKIP = 52  # f3's skip bank: rad of bank per (R/s) of heating below the reference (schedule skip_bank_scale)
 AP_K_ALPHA_HDOT = 53  # rad of alpha per ft/s of climb taken off (schedule hdot_gain_scale): the pull-out's rate term
 AP_SKIP_END_CLIMB_FT = 54  # f3's skip bank ends (latched) once the vehicle has climbed this far and the heating is back; 0: never
-N_AP = 55
+AP_DR_RAISE_CUT = 55  # fraction of the down-range bias's alpha-raising side cut over the skip bank's speed range
+N_AP = 56

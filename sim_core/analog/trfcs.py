@@ -102,13 +102,16 @@ def pitch_command(y, w, inp, ap, sv, nz_g, s):
     qbar_limit, k_qbar = ap[A.AP_QBAR_LIMIT_PSF, s], ap[A.AP_K_QBAR, s]
     nz_limit, k_nz = ap[A.AP_NZ_LIMIT_G, s], ap[A.AP_K_NZ, s]
     k_hdot, hdot_scale, v, gamma = ap[A.AP_K_ALPHA_HDOT, s], sv[SV_HDOT_SCALE, s], w[Y.W_V_FPS, s], y[Y.Y_GAMMA, s]
+    raise_cut, skip_scale = ap[A.AP_DR_RAISE_CUT, s], sv[SV_SKIP_BANK, s]
     if mode == Y.CONTROL_FIXED:
         return fixed_alpha, 0.0
     tdot_ref = ts * glide_rate
     if mode == Y.CONTROL_AUTO:
         # the down-range loop is scheduled with V: early, RTG_d(V) is steep in V and the entry's
         # first pull-out belongs to the temperature-rate loop alone
-        bias = clamp(k_dr * guidance_scale * dr_error, -bias_max, bias_max)
+        # over the skip bank's speed range the bias may be kept from raising alpha (a negative bias:
+        # a long vehicle near circular speed cannot carry more lift), only from lowering it
+        bias = clamp(k_dr * guidance_scale * dr_error, -bias_max * (1.0 - raise_cut * skip_scale), bias_max)
     else:
         bias = manual_bias
     if bias > 0.0:

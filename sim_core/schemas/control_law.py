@@ -102,6 +102,7 @@ class Guidance(FileModel):
     mu_min_limit_deg: float = param(A.AP_MU_MIN_LIMIT, deg, ge=0.0, le=180.0)
     k_mu_skip_deg_per_R_s: float = param(A.AP_K_MU_SKIP, deg, default=0.0, ge=0.0)
     skip_bank_end_climb_ft: float = param(A.AP_SKIP_END_CLIMB_FT, default=0.0, ge=0.0)  # 0: the skip bank never ends
+    dr_bias_raise_cut: float = param(A.AP_DR_RAISE_CUT, default=0.0, ge=0.0, le=1.0)  # 0: the bias both ways
     ts_guidance_limit_R: float = param(A.AP_TS_GUIDANCE_LIMIT_R, gt=0.0)
 
 

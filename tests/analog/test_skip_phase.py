@@ -1,4 +1,5 @@
-"""f3's skip bank as a phase of the entry (guidance.skip_bank_end_climb_ft, sim_core/analog/trfcs.py):
+"""f3's skip bank as a phase of the entry (guidance.skip_bank_end_climb_ft, sim_core/analog/trfcs.py)
+and the down-range bias kept from raising alpha over its speed range (guidance.dr_bias_raise_cut):
 the analog state Y_SKIP_PHASE counts the feet climbed, latches once the vehicle has climbed that
 far and the heating is back at its reference, and the skip bank is off from then on. The kernels
 are called directly (no flight): the values in, the rate and the bank out."""
@@ -63,3 +64,28 @@ def test_the_skip_bank_is_off_once_the_phase_has_latched():
                         K_SKIP_DEG_PER_R_S * deficit_R_s)
     y, w, ap, inp, sv = _arrays(T.SKIP_LATCHING_FT, 0.5, 50.0)
     assert T.bank_command(y, w, inp, ap, sv, -deficit_R_s, 0) == 0.0  # the guidance's bank (no error)
+
+
+def _pitch_arrays(dr_error_ft, raise_cut):
+    y, w, ap, inp, sv = _arrays(0.0, 0.0, 0.0)
+    w[Y.W_DR_ERR_FT, 0] = dr_error_ft
+    w[Y.W_TS_R, 0] = 3000.0
+    ap[A.AP_K_DR, 0] = 1.0e-4  # R/s per ft
+    ap[A.AP_TDOT_BIAS_MAX, 0] = 1.5
+    ap[A.AP_K_ALPHA_TDOT_SLOW, 0] = math.radians(10.0)  # rad per R/s
+    ap[A.AP_TAU_TDOT_SLOW_S, 0] = 15.0
+    ap[A.AP_TS_GUIDANCE_LIMIT_R, 0] = 3600.0
+    ap[A.AP_DR_RAISE_CUT, 0] = raise_cut
+    sv[T.SV_SLOW_SCALE, 0] = sv[T.SV_GUIDANCE_SCALE, 0] = 1.0
+    sv[T.SV_ALPHA_REF, 0], sv[T.SV_ALPHA_MIN, 0], sv[T.SV_ALPHA_MAX, 0] = math.radians(40.0), 0.0, math.radians(90.0)
+    return y, w, inp, ap, sv
+
+
+def test_the_down_range_bias_may_be_kept_from_raising_alpha_over_the_skip_banks_range():
+    # a long vehicle (negative error: a negative bias) raises alpha by k_ph x 1 R/s with the cut at 0,
+    # not at all with the cut at 1 (sv skip-bank scale 1); a short one lowers it either way
+    def alpha_deg(dr_error_ft, cut):
+        return math.degrees(T.pitch_command(*_pitch_arrays(dr_error_ft, cut), 1.0, 0)[0])
+    assert math.isclose(alpha_deg(-1.0e4, 0.0), 50.0)
+    assert math.isclose(alpha_deg(-1.0e4, 1.0), 40.0)
+    assert math.isclose(alpha_deg(1.0e4, 1.0), 30.0) and math.isclose(alpha_deg(1.0e4, 0.0), 30.0)
