@@ -1,0 +1,58 @@
+#!/usr/bin/env python3
+"""Fly the TRFCS's held-out corridor states (issue 11: gamma -1.4..-2.0 deg x V 24,000..24,500 ft/s,
+the fast corner, the nominal with C_L -12 %, the shallow slow state, heading +-5 deg) with a
+control-law file, and print climb after the first pull-out, miss, peaks and alpha's minimum after
+60 s (docs/trfcs_design.md's tables). Two workers. Run from the repository root:
+
+    python tools/trfcs_heldout.py TRFCS_TOML [STATE,STATE,...] [OUT.json]
+"""
+import json
+import sys
+import tomllib
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from sim_core.scenario import resolve_scenario_path  # noqa: E402
+from sim_core.studies.entry_claims import fly_metrics  # noqa: E402
+
+
+def states():
+    """label -> the scenario sections changed from `nominal`."""
+    out = {}
+    for g in (-1.4, -1.7, -2.0):
+        for v in (24000.0, 24250.0, 24500.0):
+            out[f"{g}/{v:.0f}"] = {"initial": {"flight_path_deg": g, "velocity_fps": v}}
+    out["-1.6/24250"] = {"initial": {"flight_path_deg": -1.6, "velocity_fps": 24250.0}}
+    out["-1.8/24500"] = {"initial": {"flight_path_deg": -1.8, "velocity_fps": 24500.0}}
+    out["-1.5/24500"] = {"initial": {"flight_path_deg": -1.5, "velocity_fps": 24500.0}}
+    out["nominal"] = {}
+    out["nominal CL-12%"] = {"dispersion": {"cl_scale": 0.88}}
+    out["shallow slow -1.0/23500"] = {"initial": {"flight_path_deg": -1.0, "velocity_fps": 23500.0}}
+    out["-1.0/24000"] = {"initial": {"flight_path_deg": -1.0, "velocity_fps": 24000.0}}
+    out["-1.3/23700"] = {"initial": {"flight_path_deg": -1.3, "velocity_fps": 23700.0}}
+    out["heading +5"] = {"initial": {"heading_deg": 5.0}}
+    out["heading -5"] = {"initial": {"heading_deg": -5.0}}
+    return out
+
+
+def doc_for(trfcs, change):
+    doc = tomllib.loads(resolve_scenario_path("nominal").read_text())
+    doc["control"]["trfcs"] = trfcs
+    for sec, kv in change.items():
+        doc.setdefault(sec, {}).update(kv)
+    return doc
+
+
+if __name__ == "__main__":
+    trfcs = str(Path(sys.argv[1]).resolve())
+    only = sys.argv[2].split(",") if len(sys.argv) > 2 and sys.argv[2] else None
+    st = states()
+    names = [n for n in st if not only or n in only]
+    with ProcessPoolExecutor(2) as ex:
+        res = list(ex.map(fly_metrics, [doc_for(trfcs, st[n]) for n in names]))
+    print(f"{'state':26s} {'climb':>7s} {'miss':>7s} {'rtg':>7s} {'crtg':>6s} {'Ts':>6s} {'nz':>5s} {'qbar':>6s} {'amin':>5s} {'sw':>3s} end")
+    for n, m in zip(names, res):
+        print(f"{n:26s} {m['rise_ft']:7.0f} {m['miss_nm']:7.1f} {m['final_rtg_nm']:7.1f} {m['final_crtg_nm']:6.1f} {m['peak_Ts_R']:6.0f} {m['peak_nz_g']:5.2f} {m['peak_qbar_psf']:6.1f} {m['alpha_min_deg']:5.1f} {m['pitch_swings']:3d} {m['end_reason']} {m['wall_s']:.0f}s")
+    if len(sys.argv) > 3:
+        Path(sys.argv[3]).write_text(json.dumps(dict(zip(names, res)), indent=1))
