@@ -1,0 +1,91 @@
+"""f3's skip bank as a phase of the entry (guidance.skip_bank_end_climb_ft, sim_core/analog/trfcs.py)
+and the down-range bias kept from raising alpha over its speed range (guidance.dr_bias_raise_cut):
+the analog state Y_SKIP_PHASE counts the feet climbed, latches once the vehicle has climbed that
+far and the heating is back at its reference, and the skip bank is off from then on. The kernels
+are called directly (no flight): the values in, the rate and the bank out."""
+
+import math
+
+import numpy as np
+
+from sim_core.analog import params as A
+from sim_core.analog import state as Y
+from sim_core.analog import trfcs as T
+
+V_FPS = 24000.0
+K_SKIP_DEG_PER_R_S = 100.0
+
+
+def _arrays(phase_ft, gamma_deg, arm_ft):
+    y = np.zeros((Y.N_Y, 1))
+    w = np.zeros((Y.N_WORDS, 1))
+    ap = np.zeros((A.N_AP, 1))
+    inp = np.zeros((Y.N_INPUTS, 1))
+    sv = np.zeros((T.N_SV, 1))
+    y[Y.Y_SKIP_PHASE, 0] = phase_ft
+    y[Y.Y_GAMMA, 0] = math.radians(gamma_deg)
+    w[Y.W_V_FPS, 0] = V_FPS
+    ap[A.AP_SKIP_END_CLIMB_FT, 0] = arm_ft
+    ap[A.AP_K_MU_SKIP, 0] = math.radians(K_SKIP_DEG_PER_R_S)
+    ap[A.AP_MU_MAX, 0] = math.radians(60.0)
+    ap[A.AP_MU_MIN_LIMIT, 0] = math.radians(15.0)
+    inp[Y.I_CONTROL_MODE, 0] = Y.CONTROL_AUTO
+    sv[T.SV_SKIP_BANK, 0] = 1.0
+    return y, w, ap, inp, sv
+
+
+def test_the_phase_counts_the_climb_until_the_heating_is_back():
+    y, w, ap, _, _ = _arrays(0.0, 0.5, 50.0)
+    # climbing, heating below its reference: the rate is the climb rate V sin(gamma)
+    assert math.isclose(T.skip_phase_rate(y, w, ap, -0.2, 0), V_FPS * math.sin(math.radians(0.5)))
+    # sinking before the arming climb: nothing (the pull-out's noise near hdot = 0)
+    y, w, ap, _, _ = _arrays(20.0, -0.5, 50.0)
+    assert T.skip_phase_rate(y, w, ap, 0.3, 0) == 0.0
+    # armed and the heating back at its reference: the latch's rate, which then runs on by itself
+    y, w, ap, _, _ = _arrays(60.0, -0.5, 50.0)
+    assert T.skip_phase_rate(y, w, ap, 0.0, 0) == T.SKIP_LATCH_RATE_FT_S
+    y, w, ap, _, _ = _arrays(2.0 * T.SKIP_LATCHING_FT, -0.5, 50.0)
+    assert T.skip_phase_rate(y, w, ap, -1.0, 0) == T.SKIP_LATCH_RATE_FT_S
+    # ended: nothing, whatever the climb or the heating
+    y, w, ap, _, _ = _arrays(T.SKIP_ENDED_FT, 2.0, 50.0)
+    assert T.skip_phase_rate(y, w, ap, -1.0, 0) == 0.0
+
+
+def test_an_end_climb_of_zero_keeps_the_standing_skip_bank():
+    # the shipped file's 0: the state never moves, so replay and the fan see the old law
+    y, w, ap, _, _ = _arrays(0.0, 1.0, 0.0)
+    assert T.skip_phase_rate(y, w, ap, -1.0, 0) == 0.0
+
+
+def test_the_skip_bank_is_off_once_the_phase_has_latched():
+    deficit_R_s = 0.3  # heating below its reference: the skip bank asks for 30 deg
+    y, w, ap, inp, sv = _arrays(100.0, 0.5, 50.0)
+    assert math.isclose(math.degrees(T.bank_command(y, w, inp, ap, sv, -deficit_R_s, 0)),
+                        K_SKIP_DEG_PER_R_S * deficit_R_s)
+    y, w, ap, inp, sv = _arrays(T.SKIP_LATCHING_FT, 0.5, 50.0)
+    assert T.bank_command(y, w, inp, ap, sv, -deficit_R_s, 0) == 0.0  # the guidance's bank (no error)
+
+
+def _pitch_arrays(dr_error_ft, raise_cut):
+    y, w, ap, inp, sv = _arrays(0.0, 0.0, 0.0)
+    w[Y.W_DR_ERR_FT, 0] = dr_error_ft
+    w[Y.W_TS_R, 0] = 3000.0
+    ap[A.AP_K_DR, 0] = 1.0e-4  # R/s per ft
+    ap[A.AP_TDOT_BIAS_MAX, 0] = 1.5
+    ap[A.AP_K_ALPHA_TDOT_SLOW, 0] = math.radians(10.0)  # rad per R/s
+    ap[A.AP_TAU_TDOT_SLOW_S, 0] = 15.0
+    ap[A.AP_TS_GUIDANCE_LIMIT_R, 0] = 3600.0
+    ap[A.AP_DR_RAISE_CUT, 0] = raise_cut
+    sv[T.SV_SLOW_SCALE, 0] = sv[T.SV_GUIDANCE_SCALE, 0] = 1.0
+    sv[T.SV_ALPHA_REF, 0], sv[T.SV_ALPHA_MIN, 0], sv[T.SV_ALPHA_MAX, 0] = math.radians(40.0), 0.0, math.radians(90.0)
+    return y, w, inp, ap, sv
+
+
+def test_the_down_range_bias_may_be_kept_from_raising_alpha_over_the_skip_banks_range():
+    # a long vehicle (negative error: a negative bias) raises alpha by k_ph x 1 R/s with the cut at 0,
+    # not at all with the cut at 1 (sv skip-bank scale 1); a short one lowers it either way
+    def alpha_deg(dr_error_ft, cut):
+        return math.degrees(T.pitch_command(*_pitch_arrays(dr_error_ft, cut), 1.0, 0)[0])
+    assert math.isclose(alpha_deg(-1.0e4, 0.0), 50.0)
+    assert math.isclose(alpha_deg(-1.0e4, 1.0), 40.0)
+    assert math.isclose(alpha_deg(1.0e4, 1.0), 30.0) and math.isclose(alpha_deg(1.0e4, 0.0), 30.0)
