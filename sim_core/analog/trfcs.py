@@ -39,6 +39,8 @@ SKIP_BANK_SIDE_RAD = math.radians(1.0)
 SKIP_LATCHING_FT = 1.0e6
 SKIP_ENDED_FT = 1.0e7
 SKIP_LATCH_RATE_FT_S = 1.0e8
+# the alpha command's fall-rate limiter follows a rising command this fast (its state never leads)
+ALPHA_FALL_FOLLOW_TAU_S = 0.05
 
 
 @kernel
@@ -85,8 +87,8 @@ def schedule_values(w, ap, sched, sv, s):
 
 @inline_kernel
 def pitch_command(y, w, inp, ap, sv, nz_g, s):
-    """(alpha_cmd rad, heating above the unbiased reference R/s) of the pitch channel; ``sv`` from
-    ``schedule_values`` for the current words."""
+    """(alpha_cmd rad, heating above the unbiased reference R/s, d/dt of Y_ALPHA_CMD_FALL) of the
+    pitch channel; ``sv`` from ``schedule_values`` for the current words."""
     # every array is read before the first branch or return: numba then prunes the reference
     # counting of the arguments (two atomic operations per array and call, every analog step)
     alpha_ref, alpha_min, alpha_max = sv[SV_ALPHA_REF, s], sv[SV_ALPHA_MIN, s], sv[SV_ALPHA_MAX, s]
@@ -103,8 +105,9 @@ def pitch_command(y, w, inp, ap, sv, nz_g, s):
     nz_limit, k_nz = ap[A.AP_NZ_LIMIT_G, s], ap[A.AP_K_NZ, s]
     k_hdot, hdot_scale, v, gamma = ap[A.AP_K_ALPHA_HDOT, s], sv[SV_HDOT_SCALE, s], w[Y.W_V_FPS, s], y[Y.Y_GAMMA, s]
     raise_cut, skip_scale = ap[A.AP_DR_RAISE_CUT, s], sv[SV_SKIP_BANK, s]
+    fall_rate, alpha_fall, floor_tau = ap[A.AP_ALPHA_FALL_RATE, s], y[Y.Y_ALPHA_CMD_FALL, s], ap[A.AP_ALPHA_FLOOR_TAU_S, s]
     if mode == Y.CONTROL_FIXED:
-        return fixed_alpha, 0.0
+        return fixed_alpha, 0.0, 0.0
     tdot_ref = ts * glide_rate
     if mode == Y.CONTROL_AUTO:
         # the down-range loop is scheduled with V: early, RTG_d(V) is steep in V and the entry's
@@ -128,6 +131,23 @@ def pitch_command(y, w, inp, ap, sv, nz_g, s):
     # the pull-out's rate term (scheduled in V): the sink rate itself, without the skip path's
     # 15 s lag, so alpha comes down as the fall is arrested, not after the climb has begun
     alpha_cmd -= k_hdot * hdot_scale * v * math.sin(gamma)
+    # the fall-rate limiter (over the hdot term's speed range): as the pull-out's sink is arrested
+    # the command leaves the ceiling for the floor within seconds, and the elevator's trim step
+    # meets the short period: alpha undershoots the floor. The command may fall no faster than
+    # fall_rate plus, with floor_tau, its height above the floor over floor_tau (so it lands on
+    # the floor along an exponential, not at full speed); faster where the schedule fades; it
+    # rises at once. The limiters act after it
+    d_fall = 0.0
+    if fall_rate > 0.0:
+        alpha_cmd = clamp(alpha_cmd, alpha_min, alpha_max)
+        if hdot_scale > 0.0:
+            rate = fall_rate / hdot_scale
+            if floor_tau > 0.0:
+                rate += max(0.0, alpha_fall - alpha_min) / floor_tau
+            d_fall = max(-rate, (alpha_cmd - alpha_fall) / ALPHA_FALL_FOLLOW_TAU_S)
+            alpha_cmd = max(alpha_cmd, alpha_fall)
+        else:
+            d_fall = (alpha_cmd - alpha_fall) / ALPHA_FALL_FOLLOW_TAU_S
     # authority limiters: more lift (higher alpha) when the dynamic pressure runs over its limit,
     # less when the load factor does; the load limit wins, being applied last
     if qbar > qbar_limit:
@@ -136,7 +156,7 @@ def pitch_command(y, w, inp, ap, sv, nz_g, s):
         alpha_cmd -= k_nz * (nz_g - nz_limit)
     # f3 judges the heating against the unbiased reference, so a wild guidance cannot talk the
     # bank authority up
-    return clamp(alpha_cmd, alpha_min, alpha_max), tdot_s - tdot_ref
+    return clamp(alpha_cmd, alpha_min, alpha_max), tdot_s - tdot_ref, d_fall
 
 
 @inline_kernel
@@ -150,6 +170,9 @@ def bank_command(y, w, inp, ap, sv, tdot_cmd_excess, s):
     mu_max, k_mu, mu_min_limit, k_cr = ap[A.AP_MU_MAX, s], ap[A.AP_K_MU_TDOT, s], ap[A.AP_MU_MIN_LIMIT, s], ap[A.AP_K_CR, s]
     k_skip, skip_scale, mu_now = ap[A.AP_K_MU_SKIP, s], sv[SV_SKIP_BANK, s], y[Y.Y_MU_CMD, s]
     skip_ended = y[Y.Y_SKIP_PHASE, s] >= SKIP_LATCHING_FT
+    side_ft, k_skip_hdot, climb_fps = ap[A.AP_SKIP_SIDE_FT, s], ap[A.AP_K_MU_SKIP_HDOT, s], w[Y.W_V_FPS, s] * math.sin(y[Y.Y_GAMMA, s])
+    sink_fps = ap[A.AP_SKIP_SINK_FPS, s]
+    heating_past_peak = y[Y.Y_TDOT_LEAD, s] < w[Y.W_TS_R, s] * sv[SV_GLIDE_RATE, s]
     if mode == Y.CONTROL_FIXED:
         return fixed_bank
     limit = mu_max - k_mu * max(0.0, tdot_cmd_excess)
@@ -163,9 +186,18 @@ def bank_command(y, w, inp, ap, sv, tdot_cmd_excess, s):
     # below the equilibrium-glide reference). Banking turns part of that lift sideways: the bank's
     # size is at least k_skip s(V) times the heating's deficit, on the side the guidance (or the
     # pilot) asks for, and once banked it keeps that side
-    skip = 0.0 if skip_ended else k_skip * skip_scale * max(0.0, -tdot_cmd_excess)
+    # (optionally also k_skip_hdot per ft/s of climb, counted from a sink of sink_fps: the pull-out's
+    # end read without the heating's lag, so the bank, rate-limited, is in place as the climb begins.
+    # It waits for the heating's peak (the short-filtered trajectory rate below its reference): a
+    # bank before it would deepen the pull-out and raise the peak temperature)
+    climb_term = k_skip_hdot * max(0.0, climb_fps + sink_fps) if heating_past_peak else 0.0
+    skip = 0.0 if skip_ended else skip_scale * (k_skip * max(0.0, -tdot_cmd_excess) + climb_term)
     if skip > abs(wanted):
         side = mu_now if abs(mu_now) > SKIP_BANK_SIDE_RAD else wanted
+        # with a cross-range deadband the skip bank spends no cross range the guidance did not ask
+        # for: beyond it, the side that closes the error (the guidance's, k_cr > 0); within, its side
+        if side_ft > 0.0 and abs(cr_error) > side_ft:
+            side = cr_error
         wanted = skip if side >= 0.0 else -skip
     return clamp(wanted, -limit, limit)
 

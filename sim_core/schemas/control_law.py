@@ -30,6 +30,10 @@ def deg_per_nm(value):
     return math.radians(value) / FT_PER_NM
 
 
+def nm(value):
+    return value * FT_PER_NM
+
+
 @dataclass(frozen=True)
 class To:
     """Where a key goes: the analog parameter index, and the conversion from the key's unit."""
@@ -84,6 +88,8 @@ class Pitch(FileModel):
     skip_lead_filter_tau_s: float = param(A.AP_TAU_TDOT_LEAD_S, default=1.0, gt=0.0)
     k_alpha_q_deg_per_dps: float = param(A.AP_K_ALPHA_Q, default=0.0)
     k_alpha_hdot_deg_per_fps: float = param(A.AP_K_ALPHA_HDOT, deg, default=0.0, ge=0.0)
+    alpha_cmd_fall_rate_deg_s: float = param(A.AP_ALPHA_FALL_RATE, deg, default=0.0, ge=0.0)  # 0: no limit
+    alpha_floor_approach_s: float = param(A.AP_ALPHA_FLOOR_TAU_S, default=0.0, ge=0.0)  # 0: fall_rate alone
     ld_ref: float = param(A.AP_LD_REF, gt=0.0)
     vc_fps: float = param(A.AP_VC_FPS, gt=0.0)
     nz_limit_g: float = param(A.AP_NZ_LIMIT_G, gt=0.0)
@@ -103,6 +109,9 @@ class Guidance(FileModel):
     k_mu_skip_deg_per_R_s: float = param(A.AP_K_MU_SKIP, deg, default=0.0, ge=0.0)
     skip_bank_end_climb_ft: float = param(A.AP_SKIP_END_CLIMB_FT, default=0.0, ge=0.0)  # 0: the skip bank never ends
     dr_bias_raise_cut: float = param(A.AP_DR_RAISE_CUT, default=0.0, ge=0.0, le=1.0)  # 0: the bias both ways
+    k_mu_skip_hdot_deg_per_fps: float = param(A.AP_K_MU_SKIP_HDOT, deg, default=0.0, ge=0.0)
+    skip_bank_sink_fps: float = param(A.AP_SKIP_SINK_FPS, default=0.0, ge=0.0)  # the climb term from this sink rate
+    skip_bank_side_nm: float = param(A.AP_SKIP_SIDE_FT, nm, default=0.0, ge=0.0)  # 0: the skip bank keeps its side
     ts_guidance_limit_R: float = param(A.AP_TS_GUIDANCE_LIMIT_R, gt=0.0)
 
 

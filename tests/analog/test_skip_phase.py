@@ -1,8 +1,11 @@
 """f3's skip bank as a phase of the entry (guidance.skip_bank_end_climb_ft, sim_core/analog/trfcs.py)
 and the down-range bias kept from raising alpha over its speed range (guidance.dr_bias_raise_cut):
 the analog state Y_SKIP_PHASE counts the feet climbed, latches once the vehicle has climbed that
-far and the heating is back at its reference, and the skip bank is off from then on. The kernels
-are called directly (no flight): the values in, the rate and the bank out."""
+far and the heating is back at its reference, and the skip bank is off from then on; the skip
+bank's side beyond a cross-range deadband (guidance.skip_bank_side_nm), its climb term
+(guidance.k_mu_skip_hdot_deg_per_fps, skip_bank_sink_fps) and the alpha command's fall-rate limiter
+(pitch.alpha_cmd_fall_rate_deg_s, alpha_floor_approach_s). The kernels are called directly (no
+flight): the values in, the rate and the bank out."""
 
 import math
 
@@ -11,6 +14,7 @@ import numpy as np
 from sim_core.analog import params as A
 from sim_core.analog import state as Y
 from sim_core.analog import trfcs as T
+from sim_core.units import FT_PER_NM
 
 V_FPS = 24000.0
 K_SKIP_DEG_PER_R_S = 100.0
@@ -89,3 +93,61 @@ def test_the_down_range_bias_may_be_kept_from_raising_alpha_over_the_skip_banks_
     assert math.isclose(alpha_deg(-1.0e4, 0.0), 50.0)
     assert math.isclose(alpha_deg(-1.0e4, 1.0), 40.0)
     assert math.isclose(alpha_deg(1.0e4, 1.0), 30.0) and math.isclose(alpha_deg(1.0e4, 0.0), 30.0)
+
+
+def _bank_deg(y, w, inp, ap, sv, deficit_R_s):
+    return math.degrees(T.bank_command(y, w, inp, ap, sv, -deficit_R_s, 0))
+
+
+def test_the_skip_bank_takes_the_side_that_closes_a_cross_range_error_beyond_its_deadband():
+    # banked +20 deg (Y_MU_CMD), a 30 deg skip bank asked for, the guidance's error -10 nm (its bank -5 deg)
+    y, w, ap, inp, sv = _arrays(0.0, 0.5, 0.0)
+    y[Y.Y_MU_CMD, 0] = math.radians(20.0)
+    ap[A.AP_K_CR, 0] = math.radians(0.5) / FT_PER_NM
+    w[Y.W_CR_ERR_FT, 0] = -10.0 * FT_PER_NM
+    # no deadband (0): the skip bank keeps the side it is on, whatever the error
+    assert math.isclose(_bank_deg(y, w, inp, ap, sv, 0.3), 30.0)
+    # a 15 nm deadband: within it, the side it is on; beyond it, the side that closes the error
+    ap[A.AP_SKIP_SIDE_FT, 0] = 15.0 * FT_PER_NM
+    assert math.isclose(_bank_deg(y, w, inp, ap, sv, 0.3), 30.0)
+    w[Y.W_CR_ERR_FT, 0] = -20.0 * FT_PER_NM
+    assert math.isclose(_bank_deg(y, w, inp, ap, sv, 0.3), -30.0)
+
+
+def test_the_skip_banks_climb_term_counts_from_its_sink_rate_once_the_heating_has_peaked():
+    # sinking at 20 ft/s (gamma from V), no heating deficit: only the climb term can bank
+    gamma_deg = math.degrees(math.asin(-20.0 / V_FPS))
+    y, w, ap, inp, sv = _arrays(0.0, gamma_deg, 0.0)
+    ap[A.AP_K_MU_SKIP_HDOT, 0] = math.radians(0.5)  # rad per ft/s
+    ap[A.AP_SKIP_SINK_FPS, 0] = 60.0
+    w[Y.W_TS_R, 0] = 3500.0
+    sv[T.SV_GLIDE_RATE, 0] = -1.0e-4  # the reference: -0.35 R/s
+    y[Y.Y_TDOT_LEAD, 0] = 2.0  # heating still rising: the climb term waits
+    assert _bank_deg(y, w, inp, ap, sv, 0.0) == 0.0
+    y[Y.Y_TDOT_LEAD, 0] = -1.0  # past its peak: 0.5 deg x (60 - 20) ft/s
+    assert math.isclose(_bank_deg(y, w, inp, ap, sv, 0.0), 20.0, rel_tol=1e-9)
+    ap[A.AP_SKIP_SINK_FPS, 0] = 0.0  # counted from level flight: sinking, nothing
+    assert _bank_deg(y, w, inp, ap, sv, 0.0) == 0.0
+
+
+def test_the_alpha_commands_fall_rate_limiter():
+    # the command asks for the floor (30 deg) from a limiter state at 50 deg
+    y, w, inp, ap, sv = _pitch_arrays(1.0e4, 0.0)  # the short vehicle's bias: alpha_cmd 30 deg
+    sv[T.SV_ALPHA_MIN, 0] = math.radians(30.0)
+    sv[T.SV_HDOT_SCALE, 0] = 1.0
+    y[Y.Y_ALPHA_CMD_FALL, 0] = math.radians(50.0)
+    # off (0): the command at once, the state still
+    alpha, _, d_fall = T.pitch_command(y, w, inp, ap, sv, 1.0, 0)
+    assert math.isclose(math.degrees(alpha), 30.0) and d_fall == 0.0
+    # 2 deg/s: the command is the state's, falling at 2 deg/s
+    ap[A.AP_ALPHA_FALL_RATE, 0] = math.radians(2.0)
+    alpha, _, d_fall = T.pitch_command(y, w, inp, ap, sv, 1.0, 0)
+    assert math.isclose(math.degrees(alpha), 50.0) and math.isclose(math.degrees(d_fall), -2.0)
+    # with the floor approach (4 s): 2 deg/s + (50 - 30) deg / 4 s
+    ap[A.AP_ALPHA_FLOOR_TAU_S, 0] = 4.0
+    _, _, d_fall = T.pitch_command(y, w, inp, ap, sv, 1.0, 0)
+    assert math.isclose(math.degrees(d_fall), -7.0)
+    # a rising command passes at once (the state follows it)
+    y[Y.Y_ALPHA_CMD_FALL, 0] = math.radians(20.0)
+    alpha, _, d_fall = T.pitch_command(y, w, inp, ap, sv, 1.0, 0)
+    assert math.isclose(math.degrees(alpha), 30.0) and d_fall > 0.0
