@@ -307,10 +307,9 @@ def analog_step(s, att, first, h, phase, pwm_period, min_pulse, y, dy, dy_prev, 
     dos[D_JETS, s] = jets
     # analog_derivatives without the Euler angles (which only telemetry reads)
     nz_g = analog_rates(y, w, f, inp, ap, jets, jet_moments, jet_flow, c, att, dy, out, s)
-    alpha_cmd, excess, d_fall = pitch_command(y, w, inp, ap, sv, nz_g, s)
+    alpha_cmd, excess = pitch_command(y, w, inp, ap, sv, nz_g, s)
     mu_wanted = bank_command(y, w, inp, ap, sv, excess, s)
     dy[Y.Y_SKIP_PHASE, s] = skip_phase_rate(y, w, ap, excess, s)
-    dy[Y.Y_ALPHA_CMD_FALL, s] = d_fall
     analog_controls(y, inp, ap, trim_alpha_deg, trim_de_deg, att[2], alpha_cmd, mu_wanted, dy, out, s)
     dos[D_LAST_ALPHA_DOT, s] = out[Y.O_ALPHA_DOT, s]
     dos[D_LAST_BETA_DOT, s] = out[Y.O_BETA_DOT, s]

@@ -33,6 +33,14 @@ def states():
     out["-1.3/23700"] = {"initial": {"flight_path_deg": -1.3, "velocity_fps": 23700.0}}
     out["heading +5"] = {"initial": {"heading_deg": 5.0}}
     out["heading -5"] = {"initial": {"heading_deg": -5.0}}
+    # fast, steep states between the grid's (no control law was tuned on them; issue 11, s6)
+    for g, v in ((-1.9, 24400.0), (-1.6, 24400.0), (-1.75, 24350.0), (-1.5, 24300.0), (-1.3, 24450.0)):
+        out[f"{g}/{v:.0f}"] = {"initial": {"flight_path_deg": g, "velocity_fps": v}}
+    out["-1.8/24500 heading +8"] = {"initial": {"flight_path_deg": -1.8, "velocity_fps": 24500.0, "heading_deg": 8.0}}
+    out["-1.7/24400 CL-10% rho+15%"] = {"initial": {"flight_path_deg": -1.7, "velocity_fps": 24400.0},
+                                        "dispersion": {"cl_scale": 0.9, "density_scale": 1.15}}
+    out["-1.9/24300 CD+10% rho-15%"] = {"initial": {"flight_path_deg": -1.9, "velocity_fps": 24300.0},
+                                        "dispersion": {"cd_scale": 1.1, "density_scale": 0.85}}
     return out
 
 

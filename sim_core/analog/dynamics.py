@@ -245,9 +245,8 @@ def analog_derivatives(y, w, f, inp, ap, sched, trim_alpha_deg, trim_de_deg, jet
     nz_g = analog_rates(y, w, f, inp, ap, jets_mask, jet_moments, jet_flow, c, att, dy, out, s)
     sv = np.empty((N_SV, y.shape[1]))
     schedule_values(w, ap, sched, sv, s)
-    alpha_cmd, excess, d_fall = pitch_command(y, w, inp, ap, sv, nz_g, s)  # eq. 56
+    alpha_cmd, excess = pitch_command(y, w, inp, ap, sv, nz_g, s)  # eq. 56
     mu_wanted = bank_command(y, w, inp, ap, sv, excess, s)  # eq. 59
     dy[Y.Y_SKIP_PHASE, s] = skip_phase_rate(y, w, ap, excess, s)
-    dy[Y.Y_ALPHA_CMD_FALL, s] = d_fall
     analog_controls(y, inp, ap, trim_alpha_deg, trim_de_deg, att[2], alpha_cmd, mu_wanted, dy, out, s)
     analog_outputs(c, out, s)

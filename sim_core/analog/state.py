@@ -23,8 +23,7 @@ Y_TDOT_S = 15  # the same temperature rate through a slow filter: the phugoid pa
 Y_MU_CMD = 16  # the bank command after its rate limiter (a fast roll at high alpha couples into pitch)
 Y_TDOT_LEAD = 17  # the trajectory's temperature rate through a short filter: the skip path's lead
 Y_SKIP_PHASE = 18  # f3's skip bank's phase: ft climbed after the first pull-out, then latched (trfcs.skip_phase_rate)
-Y_ALPHA_CMD_FALL = 19  # the alpha command through its fall-rate limiter (pitch.alpha_cmd_fall_rate_deg_s)
-N_Y = 20
+N_Y = 19
 
 # --- trajectory words: digital -> analog every T1, held between ---
 W_V_FPS = 0

@@ -39,8 +39,6 @@ SKIP_BANK_SIDE_RAD = math.radians(1.0)
 SKIP_LATCHING_FT = 1.0e6
 SKIP_ENDED_FT = 1.0e7
 SKIP_LATCH_RATE_FT_S = 1.0e8
-# the alpha command's fall-rate limiter follows a rising command this fast (its state never leads)
-ALPHA_FALL_FOLLOW_TAU_S = 0.05
 
 
 @kernel
@@ -87,8 +85,8 @@ def schedule_values(w, ap, sched, sv, s):
 
 @inline_kernel
 def pitch_command(y, w, inp, ap, sv, nz_g, s):
-    """(alpha_cmd rad, heating above the unbiased reference R/s, d/dt of Y_ALPHA_CMD_FALL) of the
-    pitch channel; ``sv`` from ``schedule_values`` for the current words."""
+    """(alpha_cmd rad, heating above the unbiased reference R/s) of the pitch channel; ``sv`` from
+    ``schedule_values`` for the current words."""
     # every array is read before the first branch or return: numba then prunes the reference
     # counting of the arguments (two atomic operations per array and call, every analog step)
     alpha_ref, alpha_min, alpha_max = sv[SV_ALPHA_REF, s], sv[SV_ALPHA_MIN, s], sv[SV_ALPHA_MAX, s]
@@ -105,9 +103,8 @@ def pitch_command(y, w, inp, ap, sv, nz_g, s):
     nz_limit, k_nz = ap[A.AP_NZ_LIMIT_G, s], ap[A.AP_K_NZ, s]
     k_hdot, hdot_scale, v, gamma = ap[A.AP_K_ALPHA_HDOT, s], sv[SV_HDOT_SCALE, s], w[Y.W_V_FPS, s], y[Y.Y_GAMMA, s]
     raise_cut, skip_scale = ap[A.AP_DR_RAISE_CUT, s], sv[SV_SKIP_BANK, s]
-    fall_rate, alpha_fall, floor_tau = ap[A.AP_ALPHA_FALL_RATE, s], y[Y.Y_ALPHA_CMD_FALL, s], ap[A.AP_ALPHA_FLOOR_TAU_S, s]
     if mode == Y.CONTROL_FIXED:
-        return fixed_alpha, 0.0, 0.0
+        return fixed_alpha, 0.0
     tdot_ref = ts * glide_rate
     if mode == Y.CONTROL_AUTO:
         # the down-range loop is scheduled with V: early, RTG_d(V) is steep in V and the entry's
@@ -131,23 +128,6 @@ def pitch_command(y, w, inp, ap, sv, nz_g, s):
     # the pull-out's rate term (scheduled in V): the sink rate itself, without the skip path's
     # 15 s lag, so alpha comes down as the fall is arrested, not after the climb has begun
     alpha_cmd -= k_hdot * hdot_scale * v * math.sin(gamma)
-    # the fall-rate limiter (over the hdot term's speed range): as the pull-out's sink is arrested
-    # the command leaves the ceiling for the floor within seconds, and the elevator's trim step
-    # meets the short period: alpha undershoots the floor. The command may fall no faster than
-    # fall_rate plus, with floor_tau, its height above the floor over floor_tau (so it lands on
-    # the floor along an exponential, not at full speed); faster where the schedule fades; it
-    # rises at once. The limiters act after it
-    d_fall = 0.0
-    if fall_rate > 0.0:
-        alpha_cmd = clamp(alpha_cmd, alpha_min, alpha_max)
-        if hdot_scale > 0.0:
-            rate = fall_rate / hdot_scale
-            if floor_tau > 0.0:
-                rate += max(0.0, alpha_fall - alpha_min) / floor_tau
-            d_fall = max(-rate, (alpha_cmd - alpha_fall) / ALPHA_FALL_FOLLOW_TAU_S)
-            alpha_cmd = max(alpha_cmd, alpha_fall)
-        else:
-            d_fall = (alpha_cmd - alpha_fall) / ALPHA_FALL_FOLLOW_TAU_S
     # authority limiters: more lift (higher alpha) when the dynamic pressure runs over its limit,
     # less when the load factor does; the load limit wins, being applied last
     if qbar > qbar_limit:
@@ -156,7 +136,7 @@ def pitch_command(y, w, inp, ap, sv, nz_g, s):
         alpha_cmd -= k_nz * (nz_g - nz_limit)
     # f3 judges the heating against the unbiased reference, so a wild guidance cannot talk the
     # bank authority up
-    return clamp(alpha_cmd, alpha_min, alpha_max), tdot_s - tdot_ref, d_fall
+    return clamp(alpha_cmd, alpha_min, alpha_max), tdot_s - tdot_ref
 
 
 @inline_kernel

@@ -88,8 +88,6 @@ class Pitch(FileModel):
     skip_lead_filter_tau_s: float = param(A.AP_TAU_TDOT_LEAD_S, default=1.0, gt=0.0)
     k_alpha_q_deg_per_dps: float = param(A.AP_K_ALPHA_Q, default=0.0)
     k_alpha_hdot_deg_per_fps: float = param(A.AP_K_ALPHA_HDOT, deg, default=0.0, ge=0.0)
-    alpha_cmd_fall_rate_deg_s: float = param(A.AP_ALPHA_FALL_RATE, deg, default=0.0, ge=0.0)  # 0: no limit
-    alpha_floor_approach_s: float = param(A.AP_ALPHA_FLOOR_TAU_S, default=0.0, ge=0.0)  # 0: fall_rate alone
     ld_ref: float = param(A.AP_LD_REF, gt=0.0)
     vc_fps: float = param(A.AP_VC_FPS, gt=0.0)
     nz_limit_g: float = param(A.AP_NZ_LIMIT_G, gt=0.0)

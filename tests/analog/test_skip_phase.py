@@ -3,8 +3,7 @@ and the down-range bias kept from raising alpha over its speed range (guidance.d
 the analog state Y_SKIP_PHASE counts the feet climbed, latches once the vehicle has climbed that
 far and the heating is back at its reference, and the skip bank is off from then on; the skip
 bank's side beyond a cross-range deadband (guidance.skip_bank_side_nm), its climb term
-(guidance.k_mu_skip_hdot_deg_per_fps, skip_bank_sink_fps) and the alpha command's fall-rate limiter
-(pitch.alpha_cmd_fall_rate_deg_s, alpha_floor_approach_s). The kernels are called directly (no
+(guidance.k_mu_skip_hdot_deg_per_fps, skip_bank_sink_fps). The kernels are called directly (no
 flight): the values in, the rate and the bank out."""
 
 import math
@@ -129,25 +128,3 @@ def test_the_skip_banks_climb_term_counts_from_its_sink_rate_once_the_heating_ha
     ap[A.AP_SKIP_SINK_FPS, 0] = 0.0  # counted from level flight: sinking, nothing
     assert _bank_deg(y, w, inp, ap, sv, 0.0) == 0.0
 
-
-def test_the_alpha_commands_fall_rate_limiter():
-    # the command asks for the floor (30 deg) from a limiter state at 50 deg
-    y, w, inp, ap, sv = _pitch_arrays(1.0e4, 0.0)  # the short vehicle's bias: alpha_cmd 30 deg
-    sv[T.SV_ALPHA_MIN, 0] = math.radians(30.0)
-    sv[T.SV_HDOT_SCALE, 0] = 1.0
-    y[Y.Y_ALPHA_CMD_FALL, 0] = math.radians(50.0)
-    # off (0): the command at once, the state still
-    alpha, _, d_fall = T.pitch_command(y, w, inp, ap, sv, 1.0, 0)
-    assert math.isclose(math.degrees(alpha), 30.0) and d_fall == 0.0
-    # 2 deg/s: the command is the state's, falling at 2 deg/s
-    ap[A.AP_ALPHA_FALL_RATE, 0] = math.radians(2.0)
-    alpha, _, d_fall = T.pitch_command(y, w, inp, ap, sv, 1.0, 0)
-    assert math.isclose(math.degrees(alpha), 50.0) and math.isclose(math.degrees(d_fall), -2.0)
-    # with the floor approach (4 s): 2 deg/s + (50 - 30) deg / 4 s
-    ap[A.AP_ALPHA_FLOOR_TAU_S, 0] = 4.0
-    _, _, d_fall = T.pitch_command(y, w, inp, ap, sv, 1.0, 0)
-    assert math.isclose(math.degrees(d_fall), -7.0)
-    # a rising command passes at once (the state follows it)
-    y[Y.Y_ALPHA_CMD_FALL, 0] = math.radians(20.0)
-    alpha, _, d_fall = T.pitch_command(y, w, inp, ap, sv, 1.0, 0)
-    assert math.isclose(math.degrees(alpha), 30.0) and d_fall > 0.0
