@@ -32,6 +32,14 @@ N_SV = 10
 # a skip bank keeps the side it is on (a reversal would pass wings level, where the lift climbs);
 # from wings level it takes the guidance's (or the pilot's) side
 SKIP_BANK_SIDE_RAD = math.radians(1.0)
+# the skip bank as a phase of the entry (guidance.skip_bank_end_climb_ft > 0): armed from the start,
+# it counts the feet climbed (Y_SKIP_PHASE) and ends, latched, when the heating is back at its
+# reference after that much climb (so the pull-out's noise near hdot = 0 does not end it). The latch
+# drives the state past SKIP_LATCHING_FT (no climb reaches it), where it runs on by itself, to
+# SKIP_ENDED_FT within a fraction of a second
+SKIP_LATCHING_FT = 1.0e6
+SKIP_ENDED_FT = 1.0e7
+SKIP_LATCH_RATE_FT_S = 1.0e8
 
 
 @kernel
@@ -96,13 +104,16 @@ def pitch_command(y, w, inp, ap, sv, nz_g, s):
     qbar_limit, k_qbar = ap[A.AP_QBAR_LIMIT_PSF, s], ap[A.AP_K_QBAR, s]
     nz_limit, k_nz = ap[A.AP_NZ_LIMIT_G, s], ap[A.AP_K_NZ, s]
     k_hdot, hdot_scale, v, gamma = ap[A.AP_K_ALPHA_HDOT, s], sv[SV_HDOT_SCALE, s], w[Y.W_V_FPS, s], y[Y.Y_GAMMA, s]
+    raise_cut, skip_scale = ap[A.AP_DR_RAISE_CUT, s], sv[SV_SKIP_BANK, s]
     if mode == Y.CONTROL_FIXED:
         return fixed_alpha, 0.0
     tdot_ref = ts * glide_rate
     if mode == Y.CONTROL_AUTO:
         # the down-range loop is scheduled with V: early, RTG_d(V) is steep in V and the entry's
         # first pull-out belongs to the temperature-rate loop alone
-        bias = clamp(k_dr * guidance_scale * dr_error, -bias_max, bias_max)
+        # over the skip bank's speed range the bias may be kept from raising alpha (a negative bias:
+        # a long vehicle near circular speed cannot carry more lift), only from lowering it
+        bias = clamp(k_dr * guidance_scale * dr_error, -bias_max * (1.0 - raise_cut * skip_scale), bias_max)
     else:
         bias = manual_bias
     if bias > 0.0:
@@ -141,6 +152,10 @@ def bank_command(y, w, inp, ap, sv, tdot_cmd_excess, s):
     mu_max, k_mu, mu_min_limit, k_cr = ap[A.AP_MU_MAX, s], ap[A.AP_K_MU_TDOT, s], ap[A.AP_MU_MIN_LIMIT, s], ap[A.AP_K_CR, s]
     k_skip, skip_scale, mu_now = ap[A.AP_K_MU_SKIP, s], sv[SV_SKIP_BANK, s], y[Y.Y_MU_CMD, s]
     cr_scale = sv[SV_CR_GAIN_SCALE, s]
+    skip_ended = y[Y.Y_SKIP_PHASE, s] >= SKIP_LATCHING_FT
+    side_ft, k_skip_hdot, climb_fps = ap[A.AP_SKIP_SIDE_FT, s], ap[A.AP_K_MU_SKIP_HDOT, s], w[Y.W_V_FPS, s] * math.sin(y[Y.Y_GAMMA, s])
+    sink_fps = ap[A.AP_SKIP_SINK_FPS, s]
+    heating_past_peak = y[Y.Y_TDOT_LEAD, s] < w[Y.W_TS_R, s] * sv[SV_GLIDE_RATE, s]
     if mode == Y.CONTROL_FIXED:
         return fixed_bank
     limit = mu_max - k_mu * max(0.0, tdot_cmd_excess)
@@ -159,11 +174,33 @@ def bank_command(y, w, inp, ap, sv, tdot_cmd_excess, s):
     # below the equilibrium-glide reference). Banking turns part of that lift sideways: the bank's
     # size is at least k_skip s(V) times the heating's deficit, on the side the guidance (or the
     # pilot) asks for, and once banked it keeps that side
-    skip = k_skip * skip_scale * max(0.0, -tdot_cmd_excess)
+    # (optionally also k_skip_hdot per ft/s of climb, counted from a sink of sink_fps: the pull-out's
+    # end read without the heating's lag, so the bank, rate-limited, is in place as the climb begins.
+    # It waits for the heating's peak (the short-filtered trajectory rate below its reference): a
+    # bank before it would deepen the pull-out and raise the peak temperature)
+    climb_term = k_skip_hdot * max(0.0, climb_fps + sink_fps) if heating_past_peak else 0.0
+    skip = 0.0 if skip_ended else skip_scale * (k_skip * max(0.0, -tdot_cmd_excess) + climb_term)
     if skip > abs(wanted):
         side = mu_now if abs(mu_now) > SKIP_BANK_SIDE_RAD else wanted
+        # with a cross-range deadband the skip bank spends no cross range the guidance did not ask
+        # for: beyond it, the side that closes the error (the guidance's, k_cr > 0); within, its side
+        if side_ft > 0.0 and abs(cr_error) > side_ft:
+            side = cr_error
         wanted = skip if side >= 0.0 else -skip
     return clamp(wanted, -limit, limit)
+
+
+@inline_kernel
+def skip_phase_rate(y, w, ap, tdot_cmd_excess, s):
+    """d/dt of Y_SKIP_PHASE: the climb rate while the vehicle climbs, the latch's rate once it
+    has climbed guidance.skip_bank_end_climb_ft and the heating is back at its reference, nothing
+    after or when that key is 0 (the skip bank's phase, see SKIP_ENDED_FT)."""
+    phase, v, gamma, arm_ft = y[Y.Y_SKIP_PHASE, s], w[Y.W_V_FPS, s], y[Y.Y_GAMMA, s], ap[A.AP_SKIP_END_CLIMB_FT, s]
+    if arm_ft <= 0.0 or phase >= SKIP_ENDED_FT:
+        return 0.0
+    if phase >= SKIP_LATCHING_FT or (phase >= arm_ft and tdot_cmd_excess >= 0.0):
+        return SKIP_LATCH_RATE_FT_S
+    return max(0.0, v * math.sin(gamma))
 
 
 @kernel

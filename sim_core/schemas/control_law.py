@@ -30,6 +30,10 @@ def deg_per_nm(value):
     return math.radians(value) / FT_PER_NM
 
 
+def nm(value):
+    return value * FT_PER_NM
+
+
 @dataclass(frozen=True)
 class To:
     """Where a key goes: the analog parameter index, and the conversion from the key's unit."""
@@ -105,6 +109,11 @@ class Guidance(FileModel):
     k_mu_tdot_deg_per_R_s: float = param(A.AP_K_MU_TDOT, deg)
     mu_min_limit_deg: float = param(A.AP_MU_MIN_LIMIT, deg, ge=0.0, le=180.0)
     k_mu_skip_deg_per_R_s: float = param(A.AP_K_MU_SKIP, deg, default=0.0, ge=0.0)
+    skip_bank_end_climb_ft: float = param(A.AP_SKIP_END_CLIMB_FT, default=0.0, ge=0.0)  # 0: the skip bank never ends
+    dr_bias_raise_cut: float = param(A.AP_DR_RAISE_CUT, default=0.0, ge=0.0, le=1.0)  # 0: the bias both ways
+    k_mu_skip_hdot_deg_per_fps: float = param(A.AP_K_MU_SKIP_HDOT, deg, default=0.0, ge=0.0)
+    skip_bank_sink_fps: float = param(A.AP_SKIP_SINK_FPS, default=0.0, ge=0.0)  # the climb term from this sink rate
+    skip_bank_side_nm: float = param(A.AP_SKIP_SIDE_FT, nm, default=0.0, ge=0.0)  # 0: the skip bank keeps its side
     ts_guidance_limit_R: float = param(A.AP_TS_GUIDANCE_LIMIT_R, gt=0.0)
 
 
