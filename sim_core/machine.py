@@ -73,7 +73,8 @@ def load_trfcs(name="trfcs"):
     table = np.array([sched.v_fps, sched.alpha_ref, sched.alpha_min, sched.alpha_max,
                       sched.slow_gain_scale or ones, sched.guidance_gain_scale or ones,
                       sched.skip_lead_s or zeros, sched.skip_bank_scale or zeros,
-                      sched.hdot_gain_scale or zeros], dtype=float)
+                      sched.hdot_gain_scale or zeros,
+                      sched.guidance_long_gain_scale or sched.guidance_gain_scale or ones], dtype=float)
     return values, np.ascontiguousarray(table), law.jets.pwm_period_s
 
 

@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """Fly the TRFCS's held-out corridor states (issue 11: gamma -1.4..-2.0 deg x V 24,000..24,500 ft/s,
-the fast corner, the nominal with C_L -12 %, the shallow slow state, heading +-5 deg) with a
+the fast corner, the nominal with C_L -12 % and
+other dispersed vehicles and air, the shallow slow state, heading +-5 deg) with a
 control-law file, and print climb after the first pull-out, miss, peaks and alpha's minimum after
 60 s (docs/trfcs_design.md's tables). Two workers. Run from the repository root:
 
@@ -28,6 +29,10 @@ def states():
     out["-1.5/24500"] = {"initial": {"flight_path_deg": -1.5, "velocity_fps": 24500.0}}
     out["nominal"] = {}
     out["nominal CL-12%"] = {"dispersion": {"cl_scale": 0.88}}
+    # dispersed vehicles and air at the corridor Monte Carlo's edges (the down-range loop's table)
+    for label, cl, cd, rho in (("L/D-16%", 0.90, 1.07, 1.05), ("L/D-14%", 0.91, 1.06, 0.97), ("CD+10% rho-15%", 1.0, 1.10, 0.85),
+                               ("L/D+10%", 1.05, 0.955, 0.86), ("L/D+17%", 1.08, 0.92, 0.91), ("L/D+20%", 1.10, 0.92, 1.13)):
+        out[f"nominal {label}"] = {"dispersion": {"cl_scale": cl, "cd_scale": cd, "density_scale": rho}}
     out["shallow slow -1.0/23500"] = {"initial": {"flight_path_deg": -1.0, "velocity_fps": 23500.0}}
     out["-1.0/24000"] = {"initial": {"flight_path_deg": -1.0, "velocity_fps": 24000.0}}
     out["-1.3/23700"] = {"initial": {"flight_path_deg": -1.3, "velocity_fps": 23700.0}}

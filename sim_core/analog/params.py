@@ -58,4 +58,6 @@ AP_JET_PITCH_QBAR_MAX_PSF = 50  # the pitch jets work below this dynamic pressur
 AP_TAU_TDOT_LEAD_S = 51  # the skip-path lead's short filter
 AP_K_MU_SKIP = 52  # f3's skip bank: rad of bank per (R/s) of heating below the reference (schedule skip_bank_scale)
 AP_K_ALPHA_HDOT = 53  # rad of alpha per ft/s of climb taken off (schedule hdot_gain_scale): the pull-out's rate term
-N_AP = 54
+# 54-58: kept free for the skip work of branch s6-skip (its indices), so the two merge without renumbering
+AP_TS_GUIDANCE_FADE_R = 59  # the guidance's alpha-lowering bias fades to nothing over this many R below the Ts limit
+N_AP = 60

@@ -27,7 +27,8 @@ SV_GLIDE_RATE = 5
 SV_SKIP_LEAD = 6
 SV_SKIP_BANK = 7
 SV_HDOT_SCALE = 8
-N_SV = 9
+SV_GUIDANCE_LONG_SCALE = 9
+N_SV = 10
 # a skip bank keeps the side it is on (a reversal would pass wings level, where the lift climbs);
 # from wings level it takes the guidance's (or the pilot's) side
 SKIP_BANK_SIDE_RAD = math.radians(1.0)
@@ -72,6 +73,7 @@ def schedule_values(w, ap, sched, sv, s):
     sv[SV_SKIP_LEAD, s] = fg1(v, sched[0], sched[6])
     sv[SV_SKIP_BANK, s] = fg1(v, sched[0], sched[7])
     sv[SV_HDOT_SCALE, s] = fg1(v, sched[0], sched[8])
+    sv[SV_GUIDANCE_LONG_SCALE, s] = fg1(v, sched[0], sched[9])
     sv[SV_GLIDE_RATE, s] = equilibrium_glide_rate_per_s(v, ap[A.AP_LD_REF, s], ap[A.AP_VC_FPS, s], ap[A.AP_G0_FPS2, s])
 
 
@@ -83,6 +85,7 @@ def pitch_command(y, w, inp, ap, sv, nz_g, s):
     # counting of the arguments (two atomic operations per array and call, every analog step)
     alpha_ref, alpha_min, alpha_max = sv[SV_ALPHA_REF, s], sv[SV_ALPHA_MIN, s], sv[SV_ALPHA_MAX, s]
     slow_scale, guidance_scale, glide_rate = sv[SV_SLOW_SCALE, s], sv[SV_GUIDANCE_SCALE, s], sv[SV_GLIDE_RATE, s]
+    long_scale = sv[SV_GUIDANCE_LONG_SCALE, s]
     mode = int(inp[Y.I_CONTROL_MODE, s])
     fixed_alpha, manual_bias = inp[Y.I_FIXED_ALPHA, s], inp[Y.I_TDOT_CMD_R_S, s]
     dr_error = guidance_error(w[Y.W_DR_ERR_FT, s], inp, Y.I_FROZEN_DR_FT, s)
@@ -90,6 +93,7 @@ def pitch_command(y, w, inp, ap, sv, nz_g, s):
     tdot_f, tdot_s, q = y[Y.Y_TDOT_F, s], y[Y.Y_TDOT_S, s], y[Y.Y_Q, s]
     lead_s, tdot_lead, tau_slow = sv[SV_SKIP_LEAD, s], y[Y.Y_TDOT_LEAD, s], ap[A.AP_TAU_TDOT_SLOW_S, s]
     k_dr, bias_max, ts_limit = ap[A.AP_K_DR, s], ap[A.AP_TDOT_BIAS_MAX, s], ap[A.AP_TS_GUIDANCE_LIMIT_R, s]
+    ts_fade = ap[A.AP_TS_GUIDANCE_FADE_R, s]
     k_fast, k_slow, k_q = ap[A.AP_K_ALPHA_TDOT, s], ap[A.AP_K_ALPHA_TDOT_SLOW, s], ap[A.AP_K_ALPHA_Q, s]
     qbar_limit, k_qbar = ap[A.AP_QBAR_LIMIT_PSF, s], ap[A.AP_K_QBAR, s]
     nz_limit, k_nz = ap[A.AP_NZ_LIMIT_G, s], ap[A.AP_K_NZ, s]
@@ -98,15 +102,19 @@ def pitch_command(y, w, inp, ap, sv, nz_g, s):
         return fixed_alpha, 0.0
     tdot_ref = ts * glide_rate
     if mode == Y.CONTROL_AUTO:
-        # the down-range loop is scheduled with V: early, RTG_d(V) is steep in V and the entry's
-        # first pull-out belongs to the temperature-rate loop alone
-        bias = clamp(k_dr * guidance_scale * dr_error, -bias_max, bias_max)
+        # the down-range loop is scheduled with V: the entry's first pull-out belongs to the
+        # temperature-rate loop alone. Its two sides have schedules of their own: short of the
+        # profile (DR_E > 0) the bias lowers alpha toward the best L/D and the vehicle sinks, which
+        # is safe as soon as the pull-out is over; long of it the bias raises alpha, and near
+        # circular speed the extra lift climbs (a skip), so that side comes in later
+        scale = guidance_scale if dr_error >= 0.0 else long_scale
+        bias = clamp(k_dr * scale * dr_error, -bias_max, bias_max)
     else:
         bias = manual_bias
     if bias > 0.0:
         # near the temperature limit the guidance (or the pilot) may slow the heating, not hasten
-        # it: the allowance fades over the 100 R below the limit, so alpha sees no step
-        bias *= clamp((ts_limit - ts) / 100.0, 0.0, 1.0)
+        # it: the allowance fades over the ts_fade R below the limit, so alpha sees no step
+        bias *= clamp((ts_limit - ts) / ts_fade, 0.0, 1.0)
     # the skip path's lead (scheduled in V: the first pull-out only): the slow filter's rate of
     # change, estimated from a short filter of the same signal, undoes part of its 15 s lag, so
     # alpha comes off the ceiling as the pull-out nears, not after the climb has begun

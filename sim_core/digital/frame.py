@@ -4,7 +4,7 @@ guidance channels of a telemetry row (the "trajectory words" sent to the analog 
 from sim_core import variables as C
 from sim_core.digital import state as S
 from sim_core.digital.earth import ecef_ft
-from sim_core.digital.guidance import profile_at, target_geometry
+from sim_core.digital.guidance import along_track_angle, profile_at, target_geometry
 from sim_core.angles import wrap_pi
 from sim_core.jit import kernel
 from sim_core.units import DEG_PER_RAD, FT_PER_NM
@@ -24,7 +24,9 @@ def fill_digital_channels(row, x, u, p, t_s, aux, profile_v_fps, profile_rtg_ft,
     sigma_t, theta, cr, heading_err = target_geometry(lat, lon, p[S.P_TGT_LAT_RAD], p[S.P_TGT_LON_RAD], sigma)
     rtg_ft = theta * re
     crtg_ft = cr * re
-    dr_err_ft = rtg_ft - profile_at(v, profile_v_fps, profile_rtg_ft)  # eq. 40
+    # eq. 40, with the range to go signed along the track (the profile's is the nominal's, which
+    # never passes the target, so the two agree until a vehicle overshoots)
+    dr_err_ft = along_track_angle(theta, heading_err) * re - profile_at(v, profile_v_fps, profile_rtg_ft)
     cr_err_ft = crtg_ft - profile_at(v, profile_v_fps, profile_crtg_ft)  # eq. 41
     x_e, y_e, z_e = ecef_ft(r, lat, lon)
 

@@ -31,6 +31,15 @@ def target_geometry(lat_rad, lon_rad, tgt_lat_rad, tgt_lon_rad, sigma_rad):
 
 
 @kernel
+def along_track_angle(theta_rad, heading_err_rad):
+    """The signed along-track angle to the target's foot on the present great circle (spherical
+    right triangle: tan AT = tan theta cos psi), negative once the target is behind. The down-range
+    error needs the sign: theta itself never goes negative, so past the target an unsigned range to
+    go reads as 'short' and the guidance would stretch the overshoot."""
+    return math.atan2(math.sin(theta_rad) * math.cos(heading_err_rad), math.cos(theta_rad))
+
+
+@kernel
 def profile_at(v_fps, profile_v_fps, profile_values):
     """A nominal-entry profile stored against relative velocity (RTG_d(V), CRTG_d(V)), linear
     between points and held beyond the ends; an empty profile reads as zero."""

@@ -51,7 +51,8 @@ def param(index, convert=None, default=..., **bounds):
 class Schedule(FileModel):
     """alpha reference and limits against relative velocity, with two gain scales (default 1) and
     the skip path's lead over the first pull-out (s, default 0), the skip bank's scale and the
-    pull-out's hdot term's scale (default 0)."""
+    pull-out's hdot term's scale (default 0), and the down-range loop's scale on its long side
+    (default: the guidance scale)."""
 
     v_fps: list[float] = Field(..., min_length=2, max_length=MAX_SCHEDULE_POINTS)
     alpha_ref: list[float] = Field(..., min_length=2, max_length=MAX_SCHEDULE_POINTS)
@@ -62,12 +63,15 @@ class Schedule(FileModel):
     skip_lead_s: list[float] = Field(None, min_length=2, max_length=MAX_SCHEDULE_POINTS)  # default 0: no lead
     skip_bank_scale: list[float] = Field(None, min_length=2, max_length=MAX_SCHEDULE_POINTS)  # default 0: no skip bank
     hdot_gain_scale: list[float] = Field(None, min_length=2, max_length=MAX_SCHEDULE_POINTS)  # default 0: no hdot term
+    # the down-range loop's scale when the vehicle is long of the profile (DR_E < 0, the bias raises
+    # alpha); default: guidance_gain_scale, which then serves both sides
+    guidance_long_gain_scale: list[float] = Field(None, min_length=2, max_length=MAX_SCHEDULE_POINTS)
 
     @model_validator(mode="after")
     def _one_point_per_velocity(self):
         n = len(self.v_fps)
         for key in ("alpha_ref", "alpha_min", "alpha_max", "slow_gain_scale", "guidance_gain_scale", "skip_lead_s",
-                    "skip_bank_scale", "hdot_gain_scale"):
+                    "skip_bank_scale", "hdot_gain_scale", "guidance_long_gain_scale"):
             values = getattr(self, key)
             if values is not None and len(values) != n:
                 raise ValueError(f"{key} has {len(values)} points, v_fps {n}")
@@ -102,6 +106,7 @@ class Guidance(FileModel):
     mu_min_limit_deg: float = param(A.AP_MU_MIN_LIMIT, deg, ge=0.0, le=180.0)
     k_mu_skip_deg_per_R_s: float = param(A.AP_K_MU_SKIP, deg, default=0.0, ge=0.0)
     ts_guidance_limit_R: float = param(A.AP_TS_GUIDANCE_LIMIT_R, gt=0.0)
+    ts_guidance_fade_R: float = param(A.AP_TS_GUIDANCE_FADE_R, default=100.0, gt=0.0)  # the fade's width below it
 
 
 class Lateral(FileModel):
