@@ -64,7 +64,7 @@ VARIABLES = (
     V("crtg_nm", "nmi", "cross range to go", -500, 500),
     V("sigma_t_deg", "deg", "heading to the target, from east toward north", -180, 180),
     V("heading_err_deg", "deg", "heading error sigma_T - sigma", -180, 180),
-    V("dr_err_nm", "nmi", "down-range error RTG - RTG_d(V)", -500, 500),
+    V("dr_err_nm", "nmi", "down-range error RTG - RTG_d(V), RTG signed along the track", -500, 500),
     V("cr_err_nm", "nmi", "cross-range error CRTG - CRTG_d(V)", -200, 200),
     V("alpha_deg", "deg", "angle of attack", 0, 70, 15.0, 65.0),
     V("beta_deg", "deg", "sideslip", -10, 10),

@@ -60,4 +60,5 @@ AP_K_MU_SKIP = 52  # f3's skip bank: rad of bank per (R/s) of heating below the 
 AP_K_ALPHA_HDOT = 53  # rad of alpha per ft/s of climb taken off (schedule hdot_gain_scale): the pull-out's rate term
 # 54-58: kept free for the skip work of branch s6-skip (its indices), so the two merge without renumbering
 AP_TS_GUIDANCE_FADE_R = 59  # the guidance's alpha-lowering bias fades to nothing over this many R below the Ts limit
-N_AP = 60
+AP_QBAR_GUIDANCE_FADE_PSF = 60  # ... and over this many psf below the qbar limiter's onset; 0: no qbar fade
+N_AP = 61

@@ -93,7 +93,7 @@ def pitch_command(y, w, inp, ap, sv, nz_g, s):
     tdot_f, tdot_s, q = y[Y.Y_TDOT_F, s], y[Y.Y_TDOT_S, s], y[Y.Y_Q, s]
     lead_s, tdot_lead, tau_slow = sv[SV_SKIP_LEAD, s], y[Y.Y_TDOT_LEAD, s], ap[A.AP_TAU_TDOT_SLOW_S, s]
     k_dr, bias_max, ts_limit = ap[A.AP_K_DR, s], ap[A.AP_TDOT_BIAS_MAX, s], ap[A.AP_TS_GUIDANCE_LIMIT_R, s]
-    ts_fade = ap[A.AP_TS_GUIDANCE_FADE_R, s]
+    ts_fade, qbar_fade = ap[A.AP_TS_GUIDANCE_FADE_R, s], ap[A.AP_QBAR_GUIDANCE_FADE_PSF, s]
     k_fast, k_slow, k_q = ap[A.AP_K_ALPHA_TDOT, s], ap[A.AP_K_ALPHA_TDOT_SLOW, s], ap[A.AP_K_ALPHA_Q, s]
     qbar_limit, k_qbar = ap[A.AP_QBAR_LIMIT_PSF, s], ap[A.AP_K_QBAR, s]
     nz_limit, k_nz = ap[A.AP_NZ_LIMIT_G, s], ap[A.AP_K_NZ, s]
@@ -115,6 +115,11 @@ def pitch_command(y, w, inp, ap, sv, nz_g, s):
         # near the temperature limit the guidance (or the pilot) may slow the heating, not hasten
         # it: the allowance fades over the ts_fade R below the limit, so alpha sees no step
         bias *= clamp((ts_limit - ts) / ts_fade, 0.0, 1.0)
+        # likewise below the dynamic-pressure limiter's onset: a bias that asks for a dive there
+        # only drives the vehicle into the limiter, which then must fight it (the peak qbar
+        # overshoots the limit by what the bias is worth)
+        if qbar_fade > 0.0:
+            bias *= clamp((qbar_limit - qbar) / qbar_fade, 0.0, 1.0)
     # the skip path's lead (scheduled in V: the first pull-out only): the slow filter's rate of
     # change, estimated from a short filter of the same signal, undoes part of its 15 s lag, so
     # alpha comes off the ceiling as the pull-out nears, not after the climb has begun

@@ -107,6 +107,8 @@ class Guidance(FileModel):
     k_mu_skip_deg_per_R_s: float = param(A.AP_K_MU_SKIP, deg, default=0.0, ge=0.0)
     ts_guidance_limit_R: float = param(A.AP_TS_GUIDANCE_LIMIT_R, gt=0.0)
     ts_guidance_fade_R: float = param(A.AP_TS_GUIDANCE_FADE_R, default=100.0, gt=0.0)  # the fade's width below it
+    # the same fade below pitch.qbar_limit_psf (0: none)
+    qbar_guidance_fade_psf: float = param(A.AP_QBAR_GUIDANCE_FADE_PSF, default=0.0, ge=0.0)
 
 
 class Lateral(FileModel):

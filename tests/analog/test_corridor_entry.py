@@ -66,7 +66,7 @@ def test_peaks_independent_of_the_state_and_inside_the_bounds(flown):
 def test_the_target_reached_where_the_footprint_holds_it(flown):
     for name in REACHABLE:
         auto, _ = flown[name]
-        # the issue asks <= 10 nm; measured 10.7 nm here: bound 12 nm, a guard on today's figure,
-        # not the claim met (docs/trfcs_design.md); cross range <= 2 nm (measured 0.0)
-        assert auto["final_rtg_nm"] <= 12.0, auto["final_rtg_nm"]
+        # the issue's <= 10 nm (measured 3.2 nm since the down-range pass, 10.7 before it);
+        # cross range <= 2 nm (measured 0.0)
+        assert auto["final_rtg_nm"] <= 10.0, auto["final_rtg_nm"]
         assert abs(auto["final_crtg_nm"]) <= 2.0, auto["final_crtg_nm"]

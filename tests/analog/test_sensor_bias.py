@@ -5,8 +5,10 @@ Monte Carlo dispersion of the sweeps): what it is, and what it does to the TRFCS
   trajectory is bit-identical and the Tdot_R_s channel reads exactly the bias higher.
 - Under the TRFCS the loop believes the sensor. Reading high (+0.5 R/s), it takes the entry
   for a descent that heats too fast and flies higher: lower peak dynamic pressure. Reading low
-  (-0.5 R/s), the reverse: lower, hotter, a higher peak q. (Measured: peak q 105.9 and 121.9
-  psf against 110.5; peak Ts 3,579 R against 3,508 at -0.5.)
+  (-0.5 R/s), the reverse: lower, hotter, a higher peak q. (Measured with the guidance loops
+  open, so the pitch loop alone answers: peak q 101.9 and 120.2 psf against 110.6; peak Ts
+  3,698 R against 3,509 at -0.5. With them closed the down-range loop now makes up most of the
+  range the bias costs, and with it the low, hot end of the entry: peak q 109.3 and 107.5 psf.)
 - The 3dof model has no sensor: a bias there is refused, not ignored.
 """
 
@@ -43,9 +45,15 @@ def test_held_attitude_reads_the_bias_and_flies_the_same():
     np.testing.assert_allclose(biased[:, I("Tdot_R_s")] - plain[:, I("Tdot_R_s")], 0.5, atol=1e-9)
 
 
+def _fly_open_loop(bias):
+    doc = _doc("nominal", bias)
+    doc["control"]["guidance"] = False  # the pitch loop's answer, not the down-range loop's
+    return run_batch(scenario_from_dict(doc)).rows
+
+
 @pytest.fixture(scope="module")
 def auto_entries():
-    return {b: _fly("nominal", b) for b in (-0.5, 0.0, 0.5)}
+    return {b: _fly_open_loop(b) for b in (-0.5, 0.0, 0.5)}
 
 
 def test_the_trfcs_believes_its_sensor(auto_entries):
