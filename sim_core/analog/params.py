@@ -63,4 +63,6 @@ AP_DR_RAISE_CUT = 55  # fraction of the down-range bias's alpha-raising side cut
 AP_SKIP_SIDE_FT = 56  # the skip bank takes the side that closes a cross-range error beyond this; 0: it keeps its side
 AP_K_MU_SKIP_HDOT = 57  # f3's skip bank: rad of bank per ft/s of climb (schedule skip_bank_scale)
 AP_SKIP_SINK_FPS = 58  # the skip bank's climb term counts from this sink rate (ft/s)
-N_AP = 59
+AP_TS_GUIDANCE_FADE_R = 59  # the guidance's alpha-lowering bias fades to nothing over this many R below the Ts limit
+AP_QBAR_GUIDANCE_FADE_PSF = 60  # ... and over this many psf below the qbar limiter's onset; 0: no qbar fade
+N_AP = 61
