@@ -79,7 +79,8 @@ def _pitch_arrays(dr_error_ft, raise_cut):
     ap[A.AP_TAU_TDOT_SLOW_S, 0] = 15.0
     ap[A.AP_TS_GUIDANCE_LIMIT_R, 0] = 3600.0
     ap[A.AP_DR_RAISE_CUT, 0] = raise_cut
-    sv[T.SV_SLOW_SCALE, 0] = sv[T.SV_GUIDANCE_SCALE, 0] = 1.0
+    ap[A.AP_TS_GUIDANCE_FADE_R, 0] = 100.0
+    sv[T.SV_SLOW_SCALE, 0] = sv[T.SV_GUIDANCE_SCALE, 0] = sv[T.SV_GUIDANCE_LONG_SCALE, 0] = 1.0
     sv[T.SV_ALPHA_REF, 0], sv[T.SV_ALPHA_MIN, 0], sv[T.SV_ALPHA_MAX, 0] = math.radians(40.0), 0.0, math.radians(90.0)
     return y, w, inp, ap, sv
 
