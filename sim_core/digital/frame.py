@@ -1,6 +1,8 @@
 """What the digital section reports at the end of a major cycle: trajectory, heating and
 guidance channels of a telemetry row (the "trajectory words" sent to the analog every T1)."""
 
+import math
+
 from sim_core import variables as C
 from sim_core.digital import state as S
 from sim_core.digital.earth import ecef_ft
@@ -8,6 +10,9 @@ from sim_core.digital.guidance import along_track_angle, profile_at, target_geom
 from sim_core.angles import wrap_pi
 from sim_core.jit import kernel
 from sim_core.units import DEG_PER_RAD, FT_PER_NM
+
+# below this horizontal speed a body has no track for the down-range error to be signed along
+TRACK_MIN_FPS = 1.0
 
 
 @kernel
@@ -25,8 +30,13 @@ def fill_digital_channels(row, x, u, p, t_s, aux, profile_v_fps, profile_rtg_ft,
     rtg_ft = theta * re
     crtg_ft = cr * re
     # eq. 40, with the range to go signed along the track (the profile's is the nominal's, which
-    # never passes the target, so the two agree until a vehicle overshoots)
-    dr_err_ft = along_track_angle(theta, heading_err) * re - profile_at(v, profile_v_fps, profile_rtg_ft)
+    # never passes the target, so the two agree until a vehicle overshoots). Without a track (a
+    # body falling straight down: the NESC spheres) the heading is rounding noise and so would be
+    # the sign: the range stays unsigned there
+    along = theta
+    if v * math.cos(aux[S.A_GAMMA_RAD]) >= TRACK_MIN_FPS:
+        along = along_track_angle(theta, heading_err)
+    dr_err_ft = along * re - profile_at(v, profile_v_fps, profile_rtg_ft)
     cr_err_ft = crtg_ft - profile_at(v, profile_v_fps, profile_crtg_ft)  # eq. 41
     x_e, y_e, z_e = ecef_ft(r, lat, lon)
 
