@@ -16,20 +16,39 @@ import dataclasses
 import time
 
 
-def warm_up() -> float:
-    """Fly the short runs; returns the wall time it took (s)."""
+def _fly_short(kind: str) -> None:
+    """One second of one kind of run (a worker's job: each kind compiles kernels of its own)."""
     from sim_core.batch import run_batch
     from sim_core.hybrid_fan import fly_hybrid_fan
     from sim_core.scenario import load_scenario
     from sim_core.studies.fan_runs import fly_scenarios
 
-    t0 = time.perf_counter()
     hybrid = dataclasses.replace(load_scenario("nominal"), tf_s=1.0)
     digital = dataclasses.replace(load_scenario("nominal_3dof"), tf_s=1.0)
-    run_batch(hybrid)
-    run_batch(digital)
-    fly_hybrid_fan([hybrid, hybrid])
-    fly_scenarios([digital, digital])
+    if kind == "hybrid":
+        run_batch(hybrid)
+    elif kind == "hybrid fan":
+        fly_hybrid_fan([hybrid, hybrid])
+    else:
+        run_batch(digital)
+        fly_scenarios([digital, digital])
+
+
+KINDS = ("hybrid", "hybrid fan", "3dof")
+
+
+def warm_up(workers: int = 2) -> float:
+    """Fly the short runs, the kinds in parallel processes (numba compiles on one core, and the
+    kinds' kernels are mostly their own); returns the wall time it took (s)."""
+    from concurrent.futures import ProcessPoolExecutor
+
+    t0 = time.perf_counter()
+    if workers <= 1:
+        for kind in KINDS:
+            _fly_short(kind)
+    else:
+        with ProcessPoolExecutor(workers) as pool:
+            list(pool.map(_fly_short, KINDS))
     return time.perf_counter() - t0
 
 

@@ -100,10 +100,13 @@ def batches(venv, elsewhere, tmp_path_factory) -> tuple[Path, Path]:
     the checkout, flown at once (one core each)."""
     ours = elsewhere / "OUT"
     theirs = tmp_path_factory.mktemp("checkout") / "OUT"
+    # the wheel's run compiles every kernel afresh (its files are not the checkout's, so numba's
+    # cache does not serve them): minutes of CPU, niced so that the timing tests the other xdist
+    # worker runs meanwhile (tests/cockpit/test_floods.py) see no more load than any test gives
     procs = [subprocess.Popen([str(a) for a in args], cwd=cwd, env=_env(), stdout=subprocess.PIPE,
-                              stderr=subprocess.STDOUT, text=True)
-             for args, cwd in (([_sim(venv), "batch", "nominal", "--out", "OUT"], elsewhere),
-                               ([sys.executable, "run_sim.py", "batch", "nominal", "--out", theirs], ROOT))]
+                              stderr=subprocess.STDOUT, text=True, preexec_fn=lambda n=nice: os.nice(n))
+             for args, cwd, nice in (([_sim(venv), "batch", "nominal", "--out", "OUT"], elsewhere, 10),
+                                     ([sys.executable, "run_sim.py", "batch", "nominal", "--out", theirs], ROOT, 0))]
     for proc in procs:
         out, _ = proc.communicate(timeout=600)
         assert proc.returncode == 0, out
