@@ -852,7 +852,7 @@ def serve(config: ServerConfig, open_browser: bool = False, log_level: str = "wa
     print(f"scenario {config.scenario}; recording to {config.runs_dir}" if config.runs_dir else "recording off")
     # the lifespan builds the machine before uvicorn listens: on a first start numba compiles its
     # kernels (about half a minute; later starts load them from the cache in a second or two)
-    print("starting (the first start compiles the simulation's kernels: 2 to 3 minutes on 2 cores; later starts load them) ...")
+    print("starting (the first start compiles the simulation's kernels: 3 to 4 minutes on 2 cores; later starts load them) ...")
     sys.stdout.flush()
 
     def announce_ready():
