@@ -22,8 +22,8 @@ from sim_core.machine_kernel import N_D, N_MC, run_machine
 from sim_core.prepare import digital_setup
 from sim_core.scenario import ASSETS_DIR, Scenario, read_toml
 from sim_core.schemas.base import validate
-from sim_core.schemas.control_law import ControlLawFile, analog_parameters
-from sim_core.units import G0_FPS2
+from sim_core.schemas.control_law import RANGE_BANK_DEADBAND_NM, ControlLawFile, analog_parameters
+from sim_core.units import FT_PER_NM, G0_FPS2
 from sim_core.vehicle import FG2_CM, Vehicle
 
 _CHUNK_ROWS = 4096
@@ -74,7 +74,11 @@ def load_trfcs(name="trfcs"):
                       sched.slow_gain_scale or ones, sched.guidance_gain_scale or ones,
                       sched.skip_lead_s or zeros, sched.skip_bank_scale or zeros,
                       sched.hdot_gain_scale or zeros, sched.cross_range_gain_scale or ones,
-                      sched.guidance_long_gain_scale or sched.guidance_gain_scale or ones], dtype=float)
+                      sched.guidance_long_gain_scale or sched.guidance_gain_scale or ones,
+                      sched.range_bank_scale or zeros,
+                      [x * FT_PER_NM for x in sched.range_bank_deadband_nm or [RANGE_BANK_DEADBAND_NM] * len(sched.v_fps)],
+                      [x * FT_PER_NM for x in sched.profile_reserve_nm or zeros]],
+                     dtype=float)
     return values, np.ascontiguousarray(table), law.jets.pwm_period_s
 
 

@@ -19,7 +19,7 @@ from sim_core import variables as C
 from sim_core.analog import params as A
 from sim_core.analog import state as Y
 from sim_core.analog.dynamics import analog_attitude, analog_controls, analog_derivatives, analog_rates
-from sim_core.analog.trfcs import N_SV, bank_command, pitch_command, schedule_values, skip_phase_rate
+from sim_core.analog.trfcs import N_SV, bank_command, pitch_command, schedule_values, range_bank_integral_rate
 from sim_core.digital import state as S
 from sim_core.digital.frame import fill_digital_channels
 from sim_core.digital.translational import rk4_step, translational_derivatives
@@ -309,7 +309,7 @@ def analog_step(s, att, first, h, phase, pwm_period, min_pulse, y, dy, dy_prev, 
     nz_g = analog_rates(y, w, f, inp, ap, jets, jet_moments, jet_flow, c, att, dy, out, s)
     alpha_cmd, excess = pitch_command(y, w, inp, ap, sv, nz_g, s)
     mu_wanted = bank_command(y, w, inp, ap, sv, excess, s)
-    dy[Y.Y_SKIP_PHASE, s] = skip_phase_rate(y, w, ap, excess, s)
+    dy[Y.Y_RANGE_BANK_I, s] = range_bank_integral_rate(y, w, inp, ap, sv, s)
     analog_controls(y, inp, ap, trim_alpha_deg, trim_de_deg, att[2], alpha_cmd, mu_wanted, dy, out, s)
     dos[D_LAST_ALPHA_DOT, s] = out[Y.O_ALPHA_DOT, s]
     dos[D_LAST_BETA_DOT, s] = out[Y.O_BETA_DOT, s]

@@ -35,13 +35,6 @@ VARIANTS = {
     "skip bank and hdot term on, floor 12 deg near circular speed, k_dr 0.012 (trfcs_skip_bank.toml)": {
         "k_mu_skip_deg_per_R_s": "100.0", "k_alpha_hdot_deg_per_fps": "0.3", "k_dr_R_s_per_nm": "0.012",
         "alpha_min": "[10.0, 10.0, 14.0, 15.0, 15.0, 15.0, 15.0, 14.0, 12.0, 12.0]"},
-    "the same, the skip bank ending (latched) after 50 ft of climb with the heating back": {
-        "k_mu_skip_deg_per_R_s": "100.0", "k_alpha_hdot_deg_per_fps": "0.3", "k_dr_R_s_per_nm": "0.012",
-        "alpha_min": "[10.0, 10.0, 14.0, 15.0, 15.0, 15.0, 15.0, 14.0, 12.0, 12.0]", "skip_bank_end_climb_ft": "50.0"},
-    "the same, standing, with the down-range loop at half over the pull-out, kept from raising alpha": {
-        "k_mu_skip_deg_per_R_s": "100.0", "k_alpha_hdot_deg_per_fps": "0.3", "k_dr_R_s_per_nm": "0.012",
-        "alpha_min": "[10.0, 10.0, 14.0, 15.0, 15.0, 15.0, 15.0, 14.0, 12.0, 12.0]", "dr_bias_raise_cut": "1.0",
-        "guidance_gain_scale": "[1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 0.5, 0.0]"},
     "fourth pass: skip bank 100 deg per R/s + climb term 0.5 deg per ft/s from a 30 ft/s sink, side from the cross range beyond 15 nm, hdot term, floor 12 deg (trfcs_skip_bank.toml)": {
         "k_mu_skip_deg_per_R_s": "100.0", "k_alpha_hdot_deg_per_fps": "0.3", "k_mu_skip_hdot_deg_per_fps": "0.5",
         "skip_bank_sink_fps": "30.0", "skip_bank_side_nm": "15.0",

@@ -32,7 +32,7 @@ import numpy as np
 from sim_core.analog import params as A
 from sim_core.analog import state as Y
 from sim_core.analog.attitude import aero_angles_trig_of, dcm_elements, euler_from_dcm
-from sim_core.analog.trfcs import N_SV, bank_command, clamp, lateral_commands, pitch_command, schedule_values, skip_phase_rate
+from sim_core.analog.trfcs import N_SV, bank_command, clamp, lateral_commands, pitch_command, schedule_values, range_bank_integral_rate
 from sim_core.dos.function_generator import fg1_fixed
 from sim_core.jit import inline_kernel, kernel
 from sim_core.vecmath import vsincos
@@ -247,6 +247,6 @@ def analog_derivatives(y, w, f, inp, ap, sched, trim_alpha_deg, trim_de_deg, jet
     schedule_values(w, ap, sched, sv, s)
     alpha_cmd, excess = pitch_command(y, w, inp, ap, sv, nz_g, s)  # eq. 56
     mu_wanted = bank_command(y, w, inp, ap, sv, excess, s)  # eq. 59
-    dy[Y.Y_SKIP_PHASE, s] = skip_phase_rate(y, w, ap, excess, s)
+    dy[Y.Y_RANGE_BANK_I, s] = range_bank_integral_rate(y, w, inp, ap, sv, s)
     analog_controls(y, inp, ap, trim_alpha_deg, trim_de_deg, att[2], alpha_cmd, mu_wanted, dy, out, s)
     analog_outputs(c, out, s)

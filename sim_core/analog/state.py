@@ -22,7 +22,7 @@ Y_PROPELLANT = 14  # reaction-control propellant left, slug
 Y_TDOT_S = 15  # the same temperature rate through a slow filter: the phugoid path of the pitch law
 Y_MU_CMD = 16  # the bank command after its rate limiter (a fast roll at high alpha couples into pitch)
 Y_TDOT_LEAD = 17  # the trajectory's temperature rate through a short filter: the skip path's lead
-Y_SKIP_PHASE = 18  # f3's skip bank's phase: ft climbed after the first pull-out, then latched (trfcs.skip_phase_rate)
+Y_RANGE_BANK_I = 18  # the range bank's integral part, rad (trfcs.range_bank_integral_rate)
 N_Y = 19
 
 # --- trajectory words: digital -> analog every T1, held between ---

@@ -29,18 +29,14 @@ SV_SKIP_BANK = 7
 SV_HDOT_SCALE = 8
 SV_CR_GAIN_SCALE = 9
 SV_GUIDANCE_LONG_SCALE = 10
-N_SV = 11
+SV_RANGE_BANK_SCALE = 11
+SV_RANGE_BANK_DEADBAND_FT = 12
+SV_PROFILE_RESERVE_FT = 13
+SV_RANGE_BANK_MAX = 14
+N_SV = 15
 # a skip bank keeps the side it is on (a reversal would pass wings level, where the lift climbs);
 # from wings level it takes the guidance's (or the pilot's) side
 SKIP_BANK_SIDE_RAD = math.radians(1.0)
-# the skip bank as a phase of the entry (guidance.skip_bank_end_climb_ft > 0): armed from the start,
-# it counts the feet climbed (Y_SKIP_PHASE) and ends, latched, when the heating is back at its
-# reference after that much climb (so the pull-out's noise near hdot = 0 does not end it). The latch
-# drives the state past SKIP_LATCHING_FT (no climb reaches it), where it runs on by itself, to
-# SKIP_ENDED_FT within a fraction of a second
-SKIP_LATCHING_FT = 1.0e6
-SKIP_ENDED_FT = 1.0e7
-SKIP_LATCH_RATE_FT_S = 1.0e8
 
 
 @kernel
@@ -51,6 +47,20 @@ def equilibrium_glide_rate_per_s(v_fps, ld_ref, vc_fps, g0):
         return 0.0
     x = v_fps * v_fps / (vc_fps * vc_fps)
     return -g0 / (4.0 * ld_ref) * (2.0 * (1.0 - x) / v_fps - v_fps / (vc_fps * vc_fps))
+
+
+@kernel
+def range_bank_limit(v_fps, range_bank_max, nz_g, vc_fps):
+    """The range bank's limit at V: range_bank_max, and (nz_g > 0) no more bank than an equilibrium
+    glide flies at nz_g: L cos(mu) = W (1 - V^2/Vc^2), so nz = (1 - V^2/Vc^2) / cos(mu). Near
+    circular speed the lift carries little weight and the bank is free; at low speed 1.2 g allows
+    37 deg."""
+    if nz_g <= 0.0:
+        return range_bank_max
+    cos_min = (1.0 - v_fps * v_fps / (vc_fps * vc_fps)) / nz_g
+    if cos_min <= 0.0:
+        return range_bank_max
+    return min(range_bank_max, math.acos(min(1.0, cos_min)))
 
 
 @kernel
@@ -84,6 +94,10 @@ def schedule_values(w, ap, sched, sv, s):
     sv[SV_HDOT_SCALE, s] = fg1(v, sched[0], sched[8])
     sv[SV_CR_GAIN_SCALE, s] = fg1(v, sched[0], sched[9])
     sv[SV_GUIDANCE_LONG_SCALE, s] = fg1(v, sched[0], sched[10])
+    sv[SV_RANGE_BANK_SCALE, s] = fg1(v, sched[0], sched[11])
+    sv[SV_RANGE_BANK_DEADBAND_FT, s] = fg1(v, sched[0], sched[12])
+    sv[SV_PROFILE_RESERVE_FT, s] = fg1(v, sched[0], sched[13])
+    sv[SV_RANGE_BANK_MAX, s] = range_bank_limit(v, ap[A.AP_RANGE_BANK_MAX, s], ap[A.AP_RANGE_BANK_NZ_G, s], ap[A.AP_VC_FPS, s])
     sv[SV_GLIDE_RATE, s] = equilibrium_glide_rate_per_s(v, ap[A.AP_LD_REF, s], ap[A.AP_VC_FPS, s], ap[A.AP_G0_FPS2, s])
 
 
@@ -95,7 +109,7 @@ def pitch_command(y, w, inp, ap, sv, nz_g, s):
     # counting of the arguments (two atomic operations per array and call, every analog step)
     alpha_ref, alpha_min, alpha_max = sv[SV_ALPHA_REF, s], sv[SV_ALPHA_MIN, s], sv[SV_ALPHA_MAX, s]
     slow_scale, guidance_scale, glide_rate = sv[SV_SLOW_SCALE, s], sv[SV_GUIDANCE_SCALE, s], sv[SV_GLIDE_RATE, s]
-    long_scale = sv[SV_GUIDANCE_LONG_SCALE, s]
+    long_scale, reserve_ft = sv[SV_GUIDANCE_LONG_SCALE, s], sv[SV_PROFILE_RESERVE_FT, s]
     mode = int(inp[Y.I_CONTROL_MODE, s])
     fixed_alpha, manual_bias = inp[Y.I_FIXED_ALPHA, s], inp[Y.I_TDOT_CMD_R_S, s]
     dr_error = guidance_error(w[Y.W_DR_ERR_FT, s], inp, Y.I_FROZEN_DR_FT, s)
@@ -108,7 +122,6 @@ def pitch_command(y, w, inp, ap, sv, nz_g, s):
     qbar_limit, k_qbar = ap[A.AP_QBAR_LIMIT_PSF, s], ap[A.AP_K_QBAR, s]
     nz_limit, k_nz = ap[A.AP_NZ_LIMIT_G, s], ap[A.AP_K_NZ, s]
     k_hdot, hdot_scale, v, gamma = ap[A.AP_K_ALPHA_HDOT, s], sv[SV_HDOT_SCALE, s], w[Y.W_V_FPS, s], y[Y.Y_GAMMA, s]
-    raise_cut, skip_scale = ap[A.AP_DR_RAISE_CUT, s], sv[SV_SKIP_BANK, s]
     if mode == Y.CONTROL_FIXED:
         return fixed_alpha, 0.0
     tdot_ref = ts * glide_rate
@@ -118,9 +131,11 @@ def pitch_command(y, w, inp, ap, sv, nz_g, s):
         # profile (DR_E > 0) the bias lowers alpha toward the best L/D and the vehicle sinks, which
         # is safe as soon as the pull-out is over; long of it the bias raises alpha, and near
         # circular speed the extra lift climbs (a skip), so that side comes in later
-        scale = guidance_scale if dr_error >= 0.0 else long_scale
-        # over the skip bank's speed range the long side may also be cut (guidance.dr_bias_raise_cut)
-        bias = clamp(k_dr * scale * dr_error, -bias_max * (1.0 - raise_cut * skip_scale), bias_max)
+        # it aims a reserve long of the nominal's profile (schedule profile_reserve_nm), as the
+        # range bank does
+        aim_error = dr_error + reserve_ft
+        scale = guidance_scale if aim_error >= 0.0 else long_scale
+        bias = clamp(k_dr * scale * aim_error, -bias_max, bias_max)
     else:
         bias = manual_bias
     if bias > 0.0:
@@ -164,9 +179,12 @@ def bank_command(y, w, inp, ap, sv, tdot_cmd_excess, s):
     mu_max, k_mu, mu_min_limit, k_cr = ap[A.AP_MU_MAX, s], ap[A.AP_K_MU_TDOT, s], ap[A.AP_MU_MIN_LIMIT, s], ap[A.AP_K_CR, s]
     k_skip, skip_scale, mu_now = ap[A.AP_K_MU_SKIP, s], sv[SV_SKIP_BANK, s], y[Y.Y_MU_CMD, s]
     cr_scale = sv[SV_CR_GAIN_SCALE, s]
-    skip_ended = y[Y.Y_SKIP_PHASE, s] >= SKIP_LATCHING_FT
     side_ft, k_skip_hdot, climb_fps = ap[A.AP_SKIP_SIDE_FT, s], ap[A.AP_K_MU_SKIP_HDOT, s], w[Y.W_V_FPS, s] * math.sin(y[Y.Y_GAMMA, s])
     sink_fps = ap[A.AP_SKIP_SINK_FPS, s]
+    dr_error = guidance_error(w[Y.W_DR_ERR_FT, s], inp, Y.I_FROZEN_DR_FT, s)
+    k_range, range_scale, deadband_ft = ap[A.AP_K_MU_RANGE, s], sv[SV_RANGE_BANK_SCALE, s], sv[SV_RANGE_BANK_DEADBAND_FT, s]
+    range_integral, reserve_ft = y[Y.Y_RANGE_BANK_I, s], sv[SV_PROFILE_RESERVE_FT, s]
+    range_bank_max = sv[SV_RANGE_BANK_MAX, s]
     heating_past_peak = y[Y.Y_TDOT_LEAD, s] < w[Y.W_TS_R, s] * sv[SV_GLIDE_RATE, s]
     if mode == Y.CONTROL_FIXED:
         return fixed_bank
@@ -179,6 +197,23 @@ def bank_command(y, w, inp, ap, sv, tdot_cmd_excess, s):
         # back. So the gain is small near circular speed, the turn flown at mid speed, and firm at
         # low speed, where the last nm must close (docs/trfcs_design.md, "The cross-range law")
         wanted = k_cr * cr_scale * cr_error
+        # the range bank: a vehicle long of the profile (DR_E < 0) banks its lift out of the
+        # vertical, sinks into denser air and sheds the surplus energy as drag; the bank is the
+        # lever that is left once alpha is near its ceiling, as it is late in the entry. Its
+        # integral holds the bank a vehicle of more L/D than the nominal needs to stay on the
+        # profile (cos mu = nominal L/D / its L/D) with no standing error. Both loops aim a
+        # reserve long of the nominal's profile over mid speed (schedule profile_reserve_nm),
+        # spent by the end: a vehicle of less L/D than the nominal cannot hold the profile over
+        # the last 8,000 ft/s, where the qbar limiter keeps it from its best L/D, and needs that
+        # energy there (docs/trfcs_design.md, "The range bank")
+        # at most range_bank_max, and no more than a banked equilibrium glide flies at
+        # range_bank_nz_g (range_bank_limit): at low speed the glide pulls 1/cos(mu) g, and a vehicle
+        # far long that banked to f3's 60 deg there dived and pulled out at 1.7-2 g; the peak load
+        # factor is to stay nearly the same from every entry state (claim 2)
+        range_bank = clamp(-k_range * range_scale * (dr_error + reserve_ft) + clamp(range_integral, 0.0, range_bank_max),
+                           0.0, range_bank_max)
+        if range_bank > abs(wanted):
+            wanted = range_bank_side(mu_now, cr_error, k_cr, deadband_ft) * range_bank
     else:
         wanted = bank_trim
     # the skip bank: near circular speed the centrifugal relief leaves almost no weight for the
@@ -191,7 +226,7 @@ def bank_command(y, w, inp, ap, sv, tdot_cmd_excess, s):
     # It waits for the heating's peak (the short-filtered trajectory rate below its reference): a
     # bank before it would deepen the pull-out and raise the peak temperature)
     climb_term = k_skip_hdot * max(0.0, climb_fps + sink_fps) if heating_past_peak else 0.0
-    skip = 0.0 if skip_ended else skip_scale * (k_skip * max(0.0, -tdot_cmd_excess) + climb_term)
+    skip = skip_scale * (k_skip * max(0.0, -tdot_cmd_excess) + climb_term)
     if skip > abs(wanted):
         side = mu_now if abs(mu_now) > SKIP_BANK_SIDE_RAD else wanted
         # with a cross-range deadband the skip bank spends no cross range the guidance did not ask
@@ -203,16 +238,34 @@ def bank_command(y, w, inp, ap, sv, tdot_cmd_excess, s):
 
 
 @inline_kernel
-def skip_phase_rate(y, w, ap, tdot_cmd_excess, s):
-    """d/dt of Y_SKIP_PHASE: the climb rate while the vehicle climbs, the latch's rate once it
-    has climbed guidance.skip_bank_end_climb_ft and the heating is back at its reference, nothing
-    after or when that key is 0 (the skip bank's phase, see SKIP_ENDED_FT)."""
-    phase, v, gamma, arm_ft = y[Y.Y_SKIP_PHASE, s], w[Y.W_V_FPS, s], y[Y.Y_GAMMA, s], ap[A.AP_SKIP_END_CLIMB_FT, s]
-    if arm_ft <= 0.0 or phase >= SKIP_ENDED_FT:
+def range_bank_side(mu_now, cr_error, k_cr, deadband_ft):
+    """+1 or -1: the range bank keeps the side it is banked to (a reversal passes wings level and
+    costs the bank's effect while it lasts) until the cross-range error it opens passes the
+    deadband; from wings level, and then, it takes the side that closes the error."""
+    closing = 1.0 if cr_error * k_cr >= 0.0 else -1.0
+    if abs(mu_now) <= SKIP_BANK_SIDE_RAD:
+        return closing
+    side = 1.0 if mu_now > 0.0 else -1.0
+    if side != closing and abs(cr_error) > deadband_ft:
+        return closing
+    return side
+
+
+@inline_kernel
+def range_bank_integral_rate(y, w, inp, ap, sv, s):
+    """d/dt of Y_RANGE_BANK_I: k_i s(V) x the distance long of the profile past the reserve
+    (-DR_E - reserve), in the automatic mode only; held inside [0, range_bank_max] (no windup: it may
+    always come back)."""
+    x, k_i, scale, mu_max = y[Y.Y_RANGE_BANK_I, s], ap[A.AP_K_MU_RANGE_I, s], sv[SV_RANGE_BANK_SCALE, s], sv[SV_RANGE_BANK_MAX, s]
+    reserve_ft = sv[SV_PROFILE_RESERVE_FT, s]
+    mode = int(inp[Y.I_CONTROL_MODE, s])
+    dr_error = guidance_error(w[Y.W_DR_ERR_FT, s], inp, Y.I_FROZEN_DR_FT, s)
+    if mode != Y.CONTROL_AUTO:
         return 0.0
-    if phase >= SKIP_LATCHING_FT or (phase >= arm_ft and tdot_cmd_excess >= 0.0):
-        return SKIP_LATCH_RATE_FT_S
-    return max(0.0, v * math.sin(gamma))
+    rate = -k_i * scale * (dr_error + reserve_ft)
+    if (rate > 0.0 and x >= mu_max) or (rate < 0.0 and x <= 0.0):
+        return 0.0
+    return rate
 
 
 @kernel

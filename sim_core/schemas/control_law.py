@@ -52,6 +52,10 @@ def param(index, convert=None, default=..., **bounds):
     return field
 
 
+# the range bank's reversal deadband where the file gives none (nm of cross-range error)
+RANGE_BANK_DEADBAND_NM = 5.0
+
+
 class Schedule(FileModel):
     """alpha reference and limits against relative velocity, with two gain scales (default 1) and
     the skip path's lead over the first pull-out (s, default 0), the skip bank's scale and the
@@ -74,12 +78,21 @@ class Schedule(FileModel):
     # the down-range loop's scale when the vehicle is long of the profile (DR_E < 0, the bias raises
     # alpha); default: guidance_gain_scale, which then serves both sides
     guidance_long_gain_scale: list[float] = Field(None, min_length=2, max_length=MAX_SCHEDULE_POINTS)
+    # the range bank's scale (guidance.k_mu_range_deg_per_nm x this), default 0: no range bank
+    range_bank_scale: list[Annotated[float, Field(ge=0.0)]] = Field(None, min_length=2, max_length=MAX_SCHEDULE_POINTS)
+    # the cross-range error (nm) the range bank may open on its side before it reverses, default 5
+    range_bank_deadband_nm: list[Annotated[float, Field(ge=0.0)]] = Field(None, min_length=2,
+                                                                         max_length=MAX_SCHEDULE_POINTS)
+    # how far long of the nominal's profile (nm) both down-range loops aim, default 0
+    profile_reserve_nm: list[Annotated[float, Field(ge=0.0)]] = Field(None, min_length=2,
+                                                                        max_length=MAX_SCHEDULE_POINTS)
 
     @model_validator(mode="after")
     def _one_point_per_velocity(self):
         n = len(self.v_fps)
         for key in ("alpha_ref", "alpha_min", "alpha_max", "slow_gain_scale", "guidance_gain_scale", "skip_lead_s",
-                    "skip_bank_scale", "hdot_gain_scale", "cross_range_gain_scale", "guidance_long_gain_scale"):
+                    "skip_bank_scale", "hdot_gain_scale", "cross_range_gain_scale", "guidance_long_gain_scale",
+                    "range_bank_scale", "range_bank_deadband_nm", "profile_reserve_nm"):
             values = getattr(self, key)
             if values is not None and len(values) != n:
                 raise ValueError(f"{key} has {len(values)} points, v_fps {n}")
@@ -113,8 +126,6 @@ class Guidance(FileModel):
     k_mu_tdot_deg_per_R_s: float = param(A.AP_K_MU_TDOT, deg)
     mu_min_limit_deg: float = param(A.AP_MU_MIN_LIMIT, deg, ge=0.0, le=180.0)
     k_mu_skip_deg_per_R_s: float = param(A.AP_K_MU_SKIP, deg, default=0.0, ge=0.0)
-    skip_bank_end_climb_ft: float = param(A.AP_SKIP_END_CLIMB_FT, default=0.0, ge=0.0)  # 0: the skip bank never ends
-    dr_bias_raise_cut: float = param(A.AP_DR_RAISE_CUT, default=0.0, ge=0.0, le=1.0)  # 0: the bias both ways
     k_mu_skip_hdot_deg_per_fps: float = param(A.AP_K_MU_SKIP_HDOT, deg, default=0.0, ge=0.0)
     skip_bank_sink_fps: float = param(A.AP_SKIP_SINK_FPS, default=0.0, ge=0.0)  # the climb term from this sink rate
     skip_bank_side_nm: float = param(A.AP_SKIP_SIDE_FT, nm, default=0.0, ge=0.0)  # 0: the skip bank keeps its side
@@ -122,6 +133,14 @@ class Guidance(FileModel):
     ts_guidance_fade_R: float = param(A.AP_TS_GUIDANCE_FADE_R, default=100.0, gt=0.0)  # the fade's width below it
     # the same fade below pitch.qbar_limit_psf (0: none)
     qbar_guidance_fade_psf: float = param(A.AP_QBAR_GUIDANCE_FADE_PSF, default=0.0, ge=0.0)
+    # the range bank: bank per nm long of the profile, x pitch.schedule.range_bank_scale (0: none)
+    k_mu_range_deg_per_nm: float = param(A.AP_K_MU_RANGE, deg_per_nm, default=0.0, ge=0.0)
+    # ... and its integral: bank per nm long per s, x the same schedule (0: none)
+    k_mu_range_i_deg_per_nm_s: float = param(A.AP_K_MU_RANGE_I, deg_per_nm, default=0.0, ge=0.0)
+    # ... at most this bank (inside mu_max and f3's authority)
+    range_bank_max_deg: float = param(A.AP_RANGE_BANK_MAX, deg, default=60.0, ge=0.0, le=90.0)
+    # ... and no more than an equilibrium glide banks at this load factor (0: no such limit)
+    range_bank_nz_g: float = param(A.AP_RANGE_BANK_NZ_G, default=0.0, ge=0.0)
 
 
 class Lateral(FileModel):

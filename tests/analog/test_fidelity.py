@@ -4,6 +4,7 @@ one-sample delay, 14-bit converters), with and without Howe's compensation (seed
 alpha + 1.5 alpha-dot T to the converter)."""
 
 import copy
+import re
 import tomllib
 
 import numpy as np
@@ -11,18 +12,29 @@ import pytest
 
 from sim_core import variables as C
 from sim_core.batch import run_batch
-from sim_core.scenario import resolve_scenario_path, scenario_from_dict
+from sim_core.scenario import ASSETS_DIR, resolve_scenario_path, scenario_from_dict
 
 
-def _fly(fidelity, howe):
+def _fly(fidelity, howe, trfcs=None):
     doc = copy.deepcopy(tomllib.loads(resolve_scenario_path("nominal").read_text()))
     doc["run"].update(tf_s=800.0, fidelity=fidelity, howe_compensation=howe)  # through the first pull-out
+    if trfcs is not None:
+        doc["control"]["trfcs"] = str(trfcs)
     return run_batch(scenario_from_dict(doc)).rows
 
 
 @pytest.fixture(scope="module")
-def runs():
-    return {"ideal": _fly("ideal", False), "1965": _fly("1965", False), "1965+howe": _fly("1965", True)}
+def runs(tmp_path_factory):
+    # the shipped law with its range bank off: the range bank is a branch (it acts once the vehicle
+    # is long of the profile past a reserve), and a machine difference of a few feet may take one
+    # run across it and not the other; the comparison would then measure the law's branch, not the
+    # converters (with it on: altitude 102 ft plain, 115 ft Howe, where one run banked briefly)
+    law = (ASSETS_DIR / "trfcs.toml").read_text()
+    law = re.sub(r"(?m)^k_mu_range_deg_per_nm = .*$", "k_mu_range_deg_per_nm = 0.0", law)
+    law = re.sub(r"(?m)^k_mu_range_i_deg_per_nm_s = .*$", "k_mu_range_i_deg_per_nm_s = 0.0", law)
+    path = tmp_path_factory.mktemp("law") / "trfcs_no_range_bank.toml"
+    path.write_text(law)
+    return {"ideal": _fly("ideal", False, path), "1965": _fly("1965", False, path), "1965+howe": _fly("1965", True, path)}
 
 
 def _max_diff(a, b, channel):
@@ -43,7 +55,7 @@ def test_1965_machine_flies_the_same_entry(runs):
 def test_howe_compensation_brings_the_1965_machine_closer_to_ideal(runs):
     plain = {ch: _max_diff(runs["1965"], runs["ideal"], ch) for ch in ("h_ft", "alpha_deg", "v_fps")}
     howe = {ch: _max_diff(runs["1965+howe"], runs["ideal"], ch) for ch in ("h_ft", "alpha_deg", "v_fps")}
-    # measured with the issue-11 design: altitude 291 -> 115 ft, speed 17.2 -> 3.9 ft/s, asserted as
+    # measured with the issue-11 design (range bank off): altitude 295 -> 115 ft, speed 17.1 -> 3.9 ft/s, asserted as
     # at least a factor 2. Alpha: 1.1 and 1.8 deg. Before issue 11 the entry's alpha rang down to
     # -13 deg after the pull-out, and the 1 s held attitude shifted that ringing by 16.6 deg
     # (Howe: 3.1). The skip-path lead and the pitch jets to 40 psf took the ringing away, so no

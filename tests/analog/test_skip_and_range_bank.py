@@ -1,0 +1,171 @@
+"""f3's two banks beside the guidance's cross-range bank (sim_core/analog/trfcs.py): the skip bank's
+side beyond a cross-range deadband (guidance.skip_bank_side_nm) and its climb term
+(guidance.k_mu_skip_hdot_deg_per_fps, skip_bank_sink_fps); the range bank of a vehicle long of the
+profile (guidance.k_mu_range_deg_per_nm, k_mu_range_i_deg_per_nm_s, schedules range_bank_scale and
+range_bank_deadband_nm): its size, its integral and the integral's bounds, its side and its
+reversal. The kernels are called directly (no flight): the values in, the rate and the bank out."""
+
+import math
+
+import numpy as np
+
+from sim_core.analog import params as A
+from sim_core.analog import state as Y
+from sim_core.analog import trfcs as T
+from sim_core.units import FT_PER_NM
+
+V_FPS = 24000.0
+K_SKIP_DEG_PER_R_S = 100.0
+
+
+def _arrays(gamma_deg=0.0):
+    y = np.zeros((Y.N_Y, 1))
+    w = np.zeros((Y.N_WORDS, 1))
+    ap = np.zeros((A.N_AP, 1))
+    inp = np.zeros((Y.N_INPUTS, 1))
+    sv = np.zeros((T.N_SV, 1))
+    y[Y.Y_GAMMA, 0] = math.radians(gamma_deg)
+    w[Y.W_V_FPS, 0] = V_FPS
+    ap[A.AP_K_MU_SKIP, 0] = math.radians(K_SKIP_DEG_PER_R_S)
+    ap[A.AP_MU_MAX, 0] = math.radians(60.0)
+    ap[A.AP_MU_MIN_LIMIT, 0] = math.radians(15.0)
+    inp[Y.I_CONTROL_MODE, 0] = Y.CONTROL_AUTO
+    sv[T.SV_SKIP_BANK, 0] = 1.0
+    return y, w, ap, inp, sv
+
+
+def _bank_deg(y, w, inp, ap, sv, deficit_R_s):
+    return math.degrees(T.bank_command(y, w, inp, ap, sv, -deficit_R_s, 0))
+
+
+def test_the_skip_bank_takes_the_side_that_closes_a_cross_range_error_beyond_its_deadband():
+    # banked +20 deg (Y_MU_CMD), a 30 deg skip bank asked for, the guidance's error -10 nm (its bank -5 deg)
+    y, w, ap, inp, sv = _arrays(0.5)
+    y[Y.Y_MU_CMD, 0] = math.radians(20.0)
+    ap[A.AP_K_CR, 0] = math.radians(0.5) / FT_PER_NM
+    w[Y.W_CR_ERR_FT, 0] = -10.0 * FT_PER_NM
+    # no deadband (0): the skip bank keeps the side it is on, whatever the error
+    assert math.isclose(_bank_deg(y, w, inp, ap, sv, 0.3), 30.0)
+    # a 15 nm deadband: within it, the side it is on; beyond it, the side that closes the error
+    ap[A.AP_SKIP_SIDE_FT, 0] = 15.0 * FT_PER_NM
+    assert math.isclose(_bank_deg(y, w, inp, ap, sv, 0.3), 30.0)
+    w[Y.W_CR_ERR_FT, 0] = -20.0 * FT_PER_NM
+    assert math.isclose(_bank_deg(y, w, inp, ap, sv, 0.3), -30.0)
+
+
+def test_the_skip_banks_climb_term_counts_from_its_sink_rate_once_the_heating_has_peaked():
+    # sinking at 20 ft/s (gamma from V), no heating deficit: only the climb term can bank
+    gamma_deg = math.degrees(math.asin(-20.0 / V_FPS))
+    y, w, ap, inp, sv = _arrays(gamma_deg)
+    ap[A.AP_K_MU_SKIP_HDOT, 0] = math.radians(0.5)  # rad per ft/s
+    ap[A.AP_SKIP_SINK_FPS, 0] = 60.0
+    w[Y.W_TS_R, 0] = 3500.0
+    sv[T.SV_GLIDE_RATE, 0] = -1.0e-4  # the reference: -0.35 R/s
+    y[Y.Y_TDOT_LEAD, 0] = 2.0  # heating still rising: the climb term waits
+    assert _bank_deg(y, w, inp, ap, sv, 0.0) == 0.0
+    y[Y.Y_TDOT_LEAD, 0] = -1.0  # past its peak: 0.5 deg x (60 - 20) ft/s
+    assert math.isclose(_bank_deg(y, w, inp, ap, sv, 0.0), 20.0, rel_tol=1e-9)
+    ap[A.AP_SKIP_SINK_FPS, 0] = 0.0  # counted from level flight: sinking, nothing
+    assert _bank_deg(y, w, inp, ap, sv, 0.0) == 0.0
+
+
+
+K_RANGE_DEG_PER_NM = 3.0
+K_CR_DEG_PER_NM = 0.5
+
+
+def _range_arrays(dr_error_nm, cr_error_nm=0.0, mu_now_deg=0.0, integral_deg=0.0, deadband_nm=5.0):
+    """Past the skip bank's speed range (its scale 0): the guidance's cross-range bank and the range bank."""
+    y, w, ap, inp, sv = _arrays(0.0)
+    sv[T.SV_SKIP_BANK, 0] = 0.0
+    sv[T.SV_CR_GAIN_SCALE, 0] = 1.0
+    sv[T.SV_RANGE_BANK_SCALE, 0] = 1.0
+    sv[T.SV_RANGE_BANK_DEADBAND_FT, 0] = deadband_nm * FT_PER_NM
+    ap[A.AP_K_CR, 0] = math.radians(K_CR_DEG_PER_NM) / FT_PER_NM
+    ap[A.AP_K_MU_RANGE, 0] = math.radians(K_RANGE_DEG_PER_NM) / FT_PER_NM
+    ap[A.AP_K_MU_RANGE_I, 0] = math.radians(0.02) / FT_PER_NM
+    sv[T.SV_RANGE_BANK_MAX, 0] = math.radians(60.0)
+    w[Y.W_DR_ERR_FT, 0] = dr_error_nm * FT_PER_NM
+    w[Y.W_CR_ERR_FT, 0] = cr_error_nm * FT_PER_NM
+    y[Y.Y_MU_CMD, 0] = math.radians(mu_now_deg)
+    y[Y.Y_RANGE_BANK_I, 0] = math.radians(integral_deg)
+    return y, w, ap, inp, sv
+
+
+def _range_bank_deg(**kw):
+    y, w, ap, inp, sv = _range_arrays(**kw)
+    return math.degrees(T.bank_command(y, w, inp, ap, sv, 0.0, 0))
+
+
+def test_a_long_vehicle_banks_in_proportion_to_its_error_and_its_integral():
+    # 10 nm long, from wings level with no cross range: 3 deg per nm on the side that closes it (+)
+    assert math.isclose(_range_bank_deg(dr_error_nm=-10.0), 30.0, rel_tol=1e-12)
+    # the integral adds its bank; with the vehicle back on the profile it alone holds the bank
+    assert math.isclose(_range_bank_deg(dr_error_nm=-10.0, integral_deg=12.0), 42.0, rel_tol=1e-12)
+    assert math.isclose(_range_bank_deg(dr_error_nm=0.0, integral_deg=12.0), 12.0, rel_tol=1e-12)
+    # inside f3's authority (60 deg with no heating excess)
+    assert math.isclose(_range_bank_deg(dr_error_nm=-30.0, integral_deg=20.0), 60.0, rel_tol=1e-12)
+    # short of the profile, no integral: no range bank, the cross-range law's bank alone
+    assert math.isclose(_range_bank_deg(dr_error_nm=10.0, cr_error_nm=-4.0), -4.0 * K_CR_DEG_PER_NM, rel_tol=1e-12)
+    # the cross-range law's bank wins when it is the larger
+    assert math.isclose(_range_bank_deg(dr_error_nm=-1.0, cr_error_nm=-10.0), -5.0, rel_tol=1e-12)
+
+
+def test_the_range_bank_keeps_its_side_until_the_cross_range_it_opens_passes_the_deadband():
+    # from wings level it takes the side that closes the cross-range error (here negative)
+    assert math.isclose(_range_bank_deg(dr_error_nm=-10.0, cr_error_nm=-2.0), -30.0, rel_tol=1e-12)
+    # banked right (+20 deg), an error of -2 nm (inside the 5 nm deadband): it keeps its side
+    assert math.isclose(_range_bank_deg(dr_error_nm=-10.0, cr_error_nm=-2.0, mu_now_deg=20.0), 30.0, rel_tol=1e-12)
+    # past the deadband: the reversal, to the side that closes it
+    assert math.isclose(_range_bank_deg(dr_error_nm=-10.0, cr_error_nm=-6.0, mu_now_deg=20.0), -30.0, rel_tol=1e-12)
+    # an error on its own side, however large, keeps it
+    assert math.isclose(_range_bank_deg(dr_error_nm=-10.0, cr_error_nm=8.0, mu_now_deg=20.0), 30.0, rel_tol=1e-12)
+    # with the deadband scheduled to 1 nm the same -2 nm reverses it
+    assert math.isclose(_range_bank_deg(dr_error_nm=-10.0, cr_error_nm=-2.0, mu_now_deg=20.0, deadband_nm=1.0), -30.0,
+                        rel_tol=1e-12)
+
+
+def test_the_range_banks_integral_grows_while_long_decays_while_short_and_stays_in_bounds():
+    k_i = math.radians(0.02) / FT_PER_NM  # rad per ft per s
+
+    def rate(dr_error_nm, integral_deg, mode=Y.CONTROL_AUTO):
+        y, w, ap, inp, sv = _range_arrays(dr_error_nm=dr_error_nm, integral_deg=integral_deg)
+        inp[Y.I_CONTROL_MODE, 0] = mode
+        return T.range_bank_integral_rate(y, w, inp, ap, sv, 0)
+
+    assert math.isclose(rate(-10.0, 5.0), k_i * 10.0 * FT_PER_NM, rel_tol=1e-12)
+    assert math.isclose(rate(4.0, 5.0), -k_i * 4.0 * FT_PER_NM, rel_tol=1e-12)
+    # held in [0, mu_max]: no windup past the authority, none below zero
+    assert rate(-10.0, 60.0) == 0.0 and rate(4.0, 60.0) < 0.0
+    assert rate(4.0, 0.0) == 0.0 and rate(-10.0, 0.0) > 0.0
+    # the pilot's (manual) and the fixed modes: the integral stands still
+    assert rate(-10.0, 5.0, Y.CONTROL_MANUAL) == 0.0 and rate(-10.0, 5.0, Y.CONTROL_FIXED) == 0.0
+
+
+def test_the_range_bank_and_its_integral_stop_at_the_range_banks_own_limit():
+    def bank(dr_error_nm, integral_deg):
+        y, w, ap, inp, sv = _range_arrays(dr_error_nm=dr_error_nm, integral_deg=integral_deg)
+        sv[T.SV_RANGE_BANK_MAX, 0] = math.radians(40.0)
+        return math.degrees(T.bank_command(y, w, inp, ap, sv, 0.0, 0))
+    assert math.isclose(bank(-10.0, 0.0), 30.0, rel_tol=1e-12)
+    assert math.isclose(bank(-20.0, 0.0), 40.0, rel_tol=1e-12)
+    assert math.isclose(bank(0.0, 55.0), 40.0, rel_tol=1e-12)  # an integral past the limit counts as the limit
+    y, w, ap, inp, sv = _range_arrays(dr_error_nm=-10.0, integral_deg=40.0)
+    sv[T.SV_RANGE_BANK_MAX, 0] = math.radians(40.0)
+    assert T.range_bank_integral_rate(y, w, inp, ap, sv, 0) == 0.0  # no windup past it
+
+
+def test_the_range_banks_limit_is_the_bank_of_an_equilibrium_glide_at_its_load_factor():
+    vc = 25900.0
+    mu_max = math.radians(60.0)
+    for v_fps in (2500.0, 5000.0, 10000.0, 15000.0):
+        # an independent form: the bank whose vertical lift, at nz g, carries the weight less the
+        # centrifugal relief, nz cos(mu) = 1 - (V/Vc)^2
+        want = math.acos(min(1.0, (1.0 - (v_fps / vc) ** 2) / 1.2))
+        got = T.range_bank_limit(v_fps, mu_max, 1.2, vc)
+        assert math.isclose(got, min(mu_max, want), rel_tol=1e-12), v_fps
+        assert math.isclose(1.2 * math.cos(got), 1.0 - (v_fps / vc) ** 2, rel_tol=1e-12) or got == mu_max
+    assert math.isclose(math.degrees(T.range_bank_limit(5000.0, mu_max, 1.2, vc)), 36.65, abs_tol=0.01)
+    assert T.range_bank_limit(20000.0, mu_max, 1.2, vc) == mu_max  # near circular speed: f3's authority
+    assert T.range_bank_limit(5000.0, mu_max, 0.0, vc) == mu_max  # no load-factor limit
+    assert T.range_bank_limit(1000.0, mu_max, 0.9, vc) == 0.0  # a glide needs more than 0.9 g: no range bank
