@@ -41,11 +41,9 @@ from sim_core.dos.modes import END_NONFINITE, END_RUNNING, END_TF, MODE_END, MOD
 from sim_core.dos.timing import TICKS_PER_S
 from sim_core.geometry import great_circle_basis
 from sim_core.jit import inline_kernel, kernel, pass_kernel
-from sim_core.machine_kernel import (D_NEXT_FRAME_TICK, D_NEXT_TELEMETRY_TICK, MC_ANALOG_TICKS, MC_BITS,
-                                     MC_FG_TICKS, MC_FRAME_TICKS, MC_HOWE, MC_MIN_PULSE_TICKS, MC_PIPELINE,
-                                     MC_PWM_TICKS, MC_STOP_ALTITUDE_FT, MC_STOP_VELOCITY_FPS, MC_TELEMETRY_TICKS,
-                                     N_D, analog_step, end_of_run, fg_sample, frame_transfers, frame_words,
-                                     jet_duties, telemetry_row)
+from sim_core.machine_kernel import (D_NEXT_FRAME_TICK, D_NEXT_TELEMETRY_TICK, MC_TELEMETRY_TICKS, N_D,
+                                     analog_step, end_of_run, fg_sample, frame_transfers, frame_words, jet_duties,
+                                     machine_constants, telemetry_row)
 
 # The analog section's per-run arrays are row blocks of one flat array of LANES columns, each
 # viewed as [quantity, LANES] inside a pass with the width a compile-time constant: rows a fixed
@@ -200,6 +198,20 @@ def _move_run(src, dst, A, X, U, P, DWORK, DAUX, ROWS, LAST, PROF, T, p0, d0, ru
     tel_slot[dst] = tel_slot[src]
 
 
+@inline_kernel
+def _record_end(s, reason, tick, LAST, T, run, end_reason, end_tick_out, end_row, end_track):
+    """Run s's end, by its original index: reason, tick, last row (mode END, or HOLD for a
+    non-finite state, as the executive leaves it) and trackers."""
+    r = run[s]
+    end_reason[r] = reason
+    end_tick_out[r] = tick
+    for i in range(LAST.shape[1]):
+        end_row[r, i] = LAST[s, i]
+    end_row[r, C.CH_MODE] = MODE_HOLD if reason == END_NONFINITE else MODE_END
+    for i in range(T.shape[0]):
+        end_track[r, i] = T[i, s]
+
+
 @kernel
 def fly_fan_kernel(tick, end_tick, mc, A, n_trim, X, U, P, DWORK, DAUX, ROWS, LAST, PROF, T, p0, d0, run,
                    atm_h0_ft, atm_dh_ft, atm_columns, fg1_x, fg1_y, fg2_x, fg2_p, fg2_y,
@@ -216,18 +228,8 @@ def fly_fan_kernel(tick, end_tick, mc, A, n_trim, X, U, P, DWORK, DAUX, ROWS, LA
     (0: all ended)."""
     Yf, DY, DYP, W, F, FP, INP, AP, SV, DOS, Cf, OUT, DYNOW, ADA = _views(A)
     n = X.shape[0]
-    analog_ticks = int(mc[MC_ANALOG_TICKS])
-    frame_ticks = int(mc[MC_FRAME_TICKS])
-    fg_ticks = int(mc[MC_FG_TICKS])
-    telemetry_ticks = int(mc[MC_TELEMETRY_TICKS])
-    pwm_ticks = int(mc[MC_PWM_TICKS])
-    bits = int(mc[MC_BITS])
-    howe = mc[MC_HOWE] != 0.0
-    pipeline = mc[MC_PIPELINE] != 0.0
-    h = analog_ticks / TICKS_PER_S
-    pwm_period = mc[MC_PWM_TICKS]
-    min_pulse = mc[MC_MIN_PULSE_TICKS]
-    stop_h, stop_v = mc[MC_STOP_ALTITUDE_FT], mc[MC_STOP_VELOCITY_FPS]
+    (analog_ticks, frame_ticks, fg_ticks, telemetry_ticks, pwm_ticks, bits, howe, pipeline, h, pwm_period, min_pulse,
+     stop_h, stop_v) = machine_constants(mc)
     # the schedule is the same in every run (no events): kept once, as the machine keeps it in dos
     next_frame = DOS[D_NEXT_FRAME_TICK, 0]
     next_telemetry = DOS[D_NEXT_TELEMETRY_TICK, 0]
@@ -270,14 +272,7 @@ def fly_fan_kernel(tick, end_tick, mc, A, n_trim, X, U, P, DWORK, DAUX, ROWS, LA
             s = n - 1
             while s >= 0:
                 if done[s] != 0:
-                    r = run[s]
-                    end_reason[r] = done[s]
-                    end_tick_out[r] = tick
-                    for i in range(LAST.shape[1]):
-                        end_row[r, i] = LAST[s, i]
-                    end_row[r, C.CH_MODE] = MODE_HOLD if done[s] == END_NONFINITE else MODE_END
-                    for i in range(T.shape[0]):
-                        end_track[r, i] = T[i, s]
+                    _record_end(s, done[s], tick, LAST, T, run, end_reason, end_tick_out, end_row, end_track)
                     n -= 1
                     if s != n:
                         _move_run(n, s, A, X, U, P, DWORK, DAUX, ROWS, LAST, PROF, T, p0, d0, run, tel_slot)
@@ -303,14 +298,7 @@ def fly_fan_kernel(tick, end_tick, mc, A, n_trim, X, U, P, DWORK, DAUX, ROWS, LA
             pwm_phase -= pwm_ticks
     # the runs still flying at T > TF
     for s in range(n):
-        r = run[s]
-        end_reason[r] = END_TF
-        end_tick_out[r] = tick
-        for i in range(LAST.shape[1]):
-            end_row[r, i] = LAST[s, i]
-        end_row[r, C.CH_MODE] = MODE_END
-        for i in range(T.shape[0]):
-            end_track[r, i] = T[i, s]
+        _record_end(s, END_TF, tick, LAST, T, run, end_reason, end_tick_out, end_row, end_track)
     return 0
 
 

@@ -327,6 +327,18 @@ def analog_step(s, att, first, h, phase, pwm_period, min_pulse, y, dy, dy_prev, 
         y[Y.Y_PROPELLANT, s] = 0.0
 
 
+@inline_kernel
+def machine_constants(mc):
+    """The machine configuration vector unpacked: (analog_ticks, frame_ticks, fg_ticks,
+    telemetry_ticks, pwm_ticks, bits, howe, pipeline, h, pwm_period, min_pulse, stop_altitude_ft,
+    stop_velocity_fps), as run_machine and the hybrid fan read it."""
+    analog_ticks = int(mc[MC_ANALOG_TICKS])
+    return (analog_ticks, int(mc[MC_FRAME_TICKS]), int(mc[MC_FG_TICKS]), int(mc[MC_TELEMETRY_TICKS]),
+            int(mc[MC_PWM_TICKS]), int(mc[MC_BITS]), mc[MC_HOWE] != 0.0, mc[MC_PIPELINE] != 0.0,
+            analog_ticks / TICKS_PER_S, mc[MC_PWM_TICKS], mc[MC_MIN_PULSE_TICKS], mc[MC_STOP_ALTITUDE_FT],
+            mc[MC_STOP_VELOCITY_FPS])
+
+
 @kernel
 def run_machine(tick, end_tick, mc, x, u, p, dwork, daux, atm_h0_ft, atm_dh_ft, atm_columns,
                 fg1_x, fg1_y, fg2_x, fg2_p, fg2_y, profile_v_fps, profile_rtg_ft, profile_crtg_ft,
@@ -339,17 +351,8 @@ def run_machine(tick, end_tick, mc, x, u, p, dwork, daux, atm_h0_ft, atm_dh_ft, 
     frame_transfers, fg_sample, jet_duties, analog_step), which take the analog section's arrays
     as [quantity, run] and a run's column: here one run, column 0 of 2-D views of the machine's
     vectors; sim_core.hybrid_fan flies many runs through the same functions."""
-    analog_ticks = int(mc[MC_ANALOG_TICKS])
-    frame_ticks = int(mc[MC_FRAME_TICKS])
-    fg_ticks = int(mc[MC_FG_TICKS])
-    telemetry_ticks = int(mc[MC_TELEMETRY_TICKS])
-    pwm_ticks = int(mc[MC_PWM_TICKS])
-    bits = int(mc[MC_BITS])
-    howe = mc[MC_HOWE] != 0.0
-    pipeline = mc[MC_PIPELINE] != 0.0
-    h = analog_ticks / TICKS_PER_S
-    pwm_period = mc[MC_PWM_TICKS]
-    min_pulse = mc[MC_MIN_PULSE_TICKS]
+    (analog_ticks, frame_ticks, fg_ticks, telemetry_ticks, pwm_ticks, bits, howe, pipeline, h, pwm_period, min_pulse,
+     stop_h, stop_v) = machine_constants(mc)
     # one run as column 0 of [quantity, run] views (no copies: writes go to the machine's vectors)
     y2, dy2, dy_prev2 = y.reshape((Y.N_Y, 1)), dy.reshape((Y.N_Y, 1)), dy_prev.reshape((Y.N_Y, 1))
     w2, f2, f_pending2 = w.reshape((Y.N_WORDS, 1)), f.reshape((Y.N_FG, 1)), f_pending.reshape((Y.N_FG, 1))
@@ -381,7 +384,7 @@ def run_machine(tick, end_tick, mc, x, u, p, dwork, daux, atm_h0_ft, atm_dh_ft, 
                 for i in range(row.shape[0]):
                     rows[n, i] = row[i]
                 n += 1
-                reason = end_of_run(row, started, mc[MC_STOP_ALTITUDE_FT], mc[MC_STOP_VELOCITY_FPS])
+                reason = end_of_run(row, started, stop_h, stop_v)
                 if reason != END_RUNNING:
                     break
                 reason = END_TF
