@@ -3,9 +3,11 @@ N runs (1 ms analog step, 1965 fidelity), flown through the fan and, in the same
 one by one through run_batch; the fan width's effect; cold (empty numba cache) and warm start
 of a fresh process.
 
-    python benchmarks/bench_hybrid_fan.py [--runs 64] [--one-by-one 4] [--widths 8,64] [--tf-s S]
+    python benchmarks/bench_hybrid_fan.py [--runs 64] [--one-by-one 4] [--widths 8,64] [--tf-s S] [--passes]
 
---tf-s shortens every run (default: the whole entry, to the end-of-entry speed). Runs/s/core
+--tf-s shortens every run (default: the whole entry, to the end-of-entry speed). --passes also
+times each pass of the fan alone on the N runs' state 100 s into the entry, and shows its share
+of a simulated second (each pass times how often it runs in one). Runs/s/core
 are one process on one core; the aggregate times real time on both cores assumes the two
 cores scale linearly (the sweeps' process pool measured 1.85x on two: benchmarks/README.md).
 Measures; asserts nothing. The last line reads
@@ -71,6 +73,96 @@ def fresh_process_start(cache_dir=None):
     return float(out.stdout.strip().splitlines()[-1])
 
 
+def pass_profile(scenarios, reps=400):
+    """Each pass of the fan's analog step and frame, timed alone on the runs' state 100 s into
+    the entry; returns [(pass, seconds per simulated second)]."""
+    import numba
+
+    from sim_core import hybrid_fan as H
+    from sim_core import machine_kernel as K
+    from sim_core.dos.timing import TICKS_PER_S
+
+    captured = {}
+    original = H.fly_fan_kernel
+
+    def capture(*args):
+        captured["args"] = args
+        return original(*args)
+
+    H.fly_fan_kernel = capture
+    try:
+        H.fly_hybrid_fan([dataclasses.replace(sc, tf_s=100.0) for sc in scenarios])
+    finally:
+        H.fly_fan_kernel = original
+    (tick, end_tick, mc, A, X, U, P, DWORK, DAUX, ROWS, LAST, PROF, T, p0, d0, run, h0, dh, cols, fg1_x, fg1_y, fg2_x,
+     fg2_p, fg2_y, sched, ta, td, jm, jf) = captured["args"][:29]
+    n = X.shape[0]
+    (analog_ticks, frame_ticks, fg_ticks, telemetry_ticks, pwm_ticks, bits, howe, pipeline, h, pwm_period, min_pulse,
+     _, _) = (int(mc[0]), int(mc[1]), int(mc[2]), int(mc[3]), int(mc[6]), int(mc[4]), mc[5] != 0, mc[10] != 0,
+              mc[0] / TICKS_PER_S, mc[6], mc[7], 0, 0)
+    fg_s = fg_ticks / TICKS_PER_S
+
+    @numba.njit
+    def time_pass(which, reps, A, X, U, P, DWORK, DAUX, ROWS, PROF):
+        Yf, DY, DYP, W, F, FP, INP, AP, SV, DOS, Cf, OUT, DYNOW, ADA, ATT, LAW = H._views(A)
+        for _ in range(reps):
+            if which == 0:
+                H._attitude_pass(n, A)
+            elif which == 1:
+                H._dos_pass(n, A, False, False, 17.0 * analog_ticks, pwm_period, min_pulse, howe, bits, pipeline, fg_s,
+                            fg1_x, fg1_y, fg2_x, fg2_p, fg2_y)
+            elif which == 2:
+                H._dos_pass(n, A, True, False, 17.0 * analog_ticks, pwm_period, min_pulse, howe, bits, pipeline, fg_s,
+                            fg1_x, fg1_y, fg2_x, fg2_p, fg2_y)
+            elif which == 3:
+                H._dos_pass(n, A, False, True, 0.0, pwm_period, min_pulse, howe, bits, pipeline, fg_s,
+                            fg1_x, fg1_y, fg2_x, fg2_p, fg2_y)
+            elif which == 4:
+                H._torque_pass(n, A, jm, jf)
+            elif which == 5:
+                H._laws_pass(n, A)
+            elif which == 6:
+                H._trim_pass(n, A, ta, td)
+            elif which == 7:
+                H._controls_pass(n, A)
+            elif which == 8:
+                H._update_pass(n, A, False, h)
+            else:
+                for s in range(n):
+                    if which == 9:
+                        K.frame_words(s, 100.0, X[s], U[s], P[s], DWORK[s], DAUX[s], h0, dh, cols, fg2_x, fg2_p, fg2_y,
+                                      PROF[s, 0], PROF[s, 1], PROF[s, 2], ROWS[s], Yf, W, AP, sched, SV, bits)
+                    elif which == 10:
+                        K.telemetry_row(s, 1, ATT[0, s], Yf, W, F, FP, INP, AP, sched, ta, td, DOS, jm, jf, Cf, DYNOW,
+                                        OUT, fg1_x, fg1_y, fg2_x, fg2_p, fg2_y, ROWS[s], 2.0)
+                    else:
+                        K.frame_transfers(s, ATT[0, s], ATT[1, s], ATT[2, s], howe, bits, frame_ticks / TICKS_PER_S,
+                                          DOS, X[s].copy(), U[s], P[s], h0, dh, cols, fg2_x, fg2_p, fg2_y, DWORK[s],
+                                          DAUX[s])
+
+    per_s = {"step": TICKS_PER_S / analog_ticks, "fg": TICKS_PER_S / fg_ticks, "pwm": TICKS_PER_S / pwm_ticks,
+             "frame": TICKS_PER_S / frame_ticks, "telemetry": TICKS_PER_S / telemetry_ticks}
+    passes = [("attitude (SIMD)", 0, "step"), ("dos: jets on (scalar)", 1, "step"),
+              ("dos: + function generator (scalar)", 2, "fg"), ("dos: + jet duty cycles (scalar)", 3, "pwm"),
+              ("jet torque (SIMD)", 4, "step"), ("rates and laws (SIMD)", 5, "step"), ("trim (SIMD)", 6, "step"),
+              ("controls (SIMD)", 7, "step"), ("AB2 update (SIMD)", 8, "step"), ("frame_words (scalar)", 9, "frame"),
+              ("telemetry_row (scalar)", 10, "telemetry"), ("frame_transfers, RK4 (scalar)", 11, "frame")]
+    times = {}
+    for name, which, rate in passes:
+        reps_k = reps if which < 9 else max(1, reps // 20)
+        work = [a.copy() for a in (A, X, U, P, DWORK, DAUX, ROWS)] + [PROF]
+        time_pass(which, 1, *work)
+        t0 = time.perf_counter()
+        time_pass(which, reps_k, *work)
+        times[which] = (time.perf_counter() - t0) / reps_k
+    base = times[1]
+    out = []
+    for name, which, rate in passes:
+        t = times[which] - base if which in (2, 3) else times[which]
+        out.append((name, max(t, 0.0) * per_s[rate]))
+    return out
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", type=int, default=64)
@@ -78,6 +170,7 @@ def main():
     ap.add_argument("--widths", default="8", help="extra fan widths to time (comma separated)")
     ap.add_argument("--tf-s", type=float, default=None, help="shorten every run to this final time")
     ap.add_argument("--no-cold", action="store_true", help="skip the fresh-process starts")
+    ap.add_argument("--passes", action="store_true", help="time each pass of the fan alone")
     args = ap.parse_args()
 
     scenarios = dispersed_scenarios(args.runs, args.tf_s)
@@ -88,6 +181,12 @@ def main():
         print(f"fresh process, first fan (2 runs of 2 s): cold {cold:.1f} s (empty numba cache), warm {warm:.1f} s")
     fly_hybrid_fan([dataclasses.replace(scenarios[0], tf_s=2.0)])  # compiled (or loaded) here, not timed
     run_batch(dataclasses.replace(scenarios[0], tf_s=2.0))
+    if args.passes:
+        profile = pass_profile(scenarios[:64])
+        total = sum(t for _, t in profile)
+        print(f"passes of a fan of {min(64, len(scenarios))}, alone, per simulated second: {total * 1e3:.1f} ms")
+        for name, t in profile:
+            print(f"  {name:36s} {t * 1e3:7.2f} ms  {100 * t / total:4.1f} %")
 
     t0 = time.perf_counter()
     ends = fly_hybrid_fan(scenarios)

@@ -10,7 +10,7 @@ control-law parameters (the ``ap`` vector), and failures set at the start.
 
 The arithmetic is the one-run machine's, not a copy: the analog section's arrays are
 [quantity, run] and every pass calls sim_core.machine_kernel's per-run functions (frame_words,
-telemetry_row, frame_transfers, fg_sample, jet_duties, analog_step) and the analog's
+telemetry_row, frame_transfers, fg_sample, jet_duties and analog_step's parts) and the analog's
 (analog_attitude and, through them, the TRFCS laws) on column s, as run_machine does on column 0.
 A change of the laws or a new entry in ``ap`` or ``y`` therefore reaches the fan with no code
 here. Each run's arithmetic reads only its own column, so a run gives the same row to the bit
@@ -18,11 +18,15 @@ whatever else flies in its fan, and in whatever order; a run that ends (a stop, 
 state) leaves the fan and the last flying run takes its column, so every pass stays one dense
 loop.
 
-Per analog step one pass over the runs, run_machine's loop body (attitude, function generator
-when due, jets' duty cycles when due, analog_step) on each column; per digital frame a scalar
-pass per run (frame_words, telemetry, frame_transfers). The pass is not yet SIMD code (see
-tests/test_hybrid_fan.py's expected failure and benchmarks/README.md): what the fan saves is the
-executive's per-run set-up and the per-run calls of the machine loop.
+Per analog step, machine_kernel.analog_step's parts as passes over the runs, in its order: the
+attitude, a scalar pass (the function generator's sample and the jets' duty cycles when due,
+the jets on at this step: table searches and bit logic), the jets' torque, the analog rates and
+the TRFCS laws, the trim table, the control surfaces, the Adams-Bashforth update; all but the
+scalar one are SIMD loops (tests/test_hybrid_fan.py checks the instructions). The step is
+compiled without fastmath's licences in both places (sim_core.jit.exact_kernel), so a run's
+arithmetic is IEEE's operation for operation, the same bits in a SIMD lane as in the one-run
+machine's scalar loop. Per digital frame a scalar pass per run (frame_words, telemetry,
+frame_transfers).
 """
 
 from __future__ import annotations
@@ -32,18 +36,24 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from numba import types
+from numba.core.imputils import impl_ret_borrowed
+from numba.extending import intrinsic
+from numba.np.arrayobj import make_array, populate_array
+
 from sim_core import variables as C
 from sim_core.analog import params as A_
 from sim_core.analog import state as Y
-from sim_core.analog.dynamics import analog_attitude
+from sim_core.analog.dynamics import _jet_torque, analog_attitude, elevator_trim
 from sim_core.analog.trfcs import N_SV
 from sim_core.dos.modes import END_NONFINITE, END_RUNNING, END_TF, MODE_END, MODE_HOLD, MODE_OP
 from sim_core.dos.timing import TICKS_PER_S
 from sim_core.geometry import great_circle_basis
-from sim_core.jit import inline_kernel, kernel, pass_kernel
+from sim_core.jit import exact_kernel, exact_pass_kernel, inline_kernel, kernel
 from sim_core.machine_kernel import (D_NEXT_FRAME_TICK, D_NEXT_TELEMETRY_TICK, MC_TELEMETRY_TICKS, N_D,
-                                     analog_step, end_of_run, fg_sample, frame_transfers, frame_words, jet_duties,
-                                     machine_constants, telemetry_row)
+                                     D_JETS, ab2_update, end_of_run, fg_sample, frame_transfers, frame_words,
+                                     jet_duties, machine_constants, step_controls, step_end, step_jets, step_laws,
+                                     telemetry_row)
 
 # The analog section's per-run arrays are row blocks of one flat array of LANES columns, each
 # viewed as [quantity, LANES] inside a pass with the width a compile-time constant: rows a fixed
@@ -51,29 +61,58 @@ from sim_core.machine_kernel import (D_NEXT_FRAME_TICK, D_NEXT_TELEMETRY_TICK, M
 # run-time overlap check per pair of rows (an attitude pass of its own did compile to SIMD code
 # so; see benchmarks/README.md). A fan flies up to LANES runs; more fly as several fans.
 LANES = 64
+N_ATT = 16  # analog_attitude's tuple, computed once a step for the passes after it
+# what the step's passes hand on: the jets' torque and flow, the TRFCS's commands, the trim
+L_MX, L_MY, L_MZ, L_FLOW, L_ALPHA_CMD, L_MU_WANTED, L_DE_CMD = range(7)
+N_LAW = 7
 _BLOCKS = (("y", Y.N_Y), ("dy", Y.N_Y), ("dy_prev", Y.N_Y), ("w", Y.N_WORDS), ("f", Y.N_FG),
            ("f_pending", Y.N_FG), ("inp", Y.N_INPUTS), ("ap", A_.N_AP), ("sv", N_SV), ("dos", N_D), ("c", 9),
-           ("out", Y.N_OUT), ("dy_now", Y.N_Y), ("ada", 3))
+           ("out", Y.N_OUT), ("dy_now", Y.N_Y), ("ada", 3), ("att", N_ATT),
+           ("law", N_LAW))
 _ROW0 = {}
 _r = 0
 for _name, _size in _BLOCKS:
     _ROW0[_name] = _r
     _r += _size
 N_ROWS = _r
-O_Y, O_DY, O_DYP, O_W, O_F, O_FP, O_INP, O_AP, O_SV, O_DOS, O_C, O_OUT, O_DYNOW, O_ADA = (
+O_Y, O_DY, O_DYP, O_W, O_F, O_FP, O_INP, O_AP, O_SV, O_DOS, O_C, O_OUT, O_DYNOW, O_ADA, O_ATT, O_LAW = (
     _ROW0[name] for name, _ in _BLOCKS)
-# after the rows, the step's read-only tables (the jets', the trim table: the same in every run),
-# so that its loads too lie a fixed distance from its stores and need no overlap check
-T_JET_MOMENTS = N_ROWS * LANES  # [6, 3]
-T_JET_FLOW = T_JET_MOMENTS + 18  # [6]
-T_TRIM_ALPHA = T_JET_FLOW + 6  # up to 16 points
-T_TRIM_DE = T_TRIM_ALPHA + 16
-N_FLAT = T_TRIM_DE + 16
+N_FLAT = N_ROWS * LANES
+
+
+@intrinsic
+def _view(typingctx, A, start, shape):
+    """A[start:] viewed as a C array of shape ``shape`` (a tuple of ints), made in the IR with
+    that shape and its strides as constants where the shape is. (numba's reshape asks
+    a C helper for the strides, which LLVM then cannot see: the accesses of a pass through such
+    views are ones whose distances it cannot work out, so it needs run-time overlap checks, too
+    many of them for the analog laws' pass.)"""
+    if not (isinstance(A, types.Array) and A.ndim == 1 and A.dtype == types.float64 and A.layout == "C"
+            and isinstance(shape, types.UniTuple)):
+        return None
+    ndim = shape.count
+    ret = types.Array(types.float64, ndim, "C")
+
+    def codegen(context, builder, sig, args):
+        intp = context.get_value_type(types.intp)
+        ary = make_array(sig.args[0])(context, builder, args[0])
+        start = context.cast(builder, args[1], sig.args[1], types.intp)
+        dims = [context.cast(builder, builder.extract_value(args[2], k), shape.dtype, types.intp)
+                for k in range(ndim)]
+        strides = [intp(8)]
+        for k in range(ndim - 1, 0, -1):
+            strides.insert(0, builder.mul(strides[0], dims[k]))
+        view = make_array(ret)(context, builder)
+        populate_array(view, data=builder.gep(ary.data, [start]), shape=dims, strides=strides, itemsize=intp(8),
+                       meminfo=ary.meminfo, parent=ary.parent)
+        return impl_ret_borrowed(context, builder, ret, view._getvalue())
+
+    return ret(A, start, shape), codegen
 
 
 @inline_kernel
 def _block(A, row0, rows):
-    return A[row0 * LANES:(row0 + rows) * LANES].reshape((rows, LANES))
+    return _view(A, row0 * LANES, (rows, LANES))
 
 
 @inline_kernel
@@ -81,31 +120,101 @@ def _views(A):
     """The blocks of the flat array A as [quantity, LANES] views (c as [3, 3, LANES])."""
     return (_block(A, O_Y, Y.N_Y), _block(A, O_DY, Y.N_Y), _block(A, O_DYP, Y.N_Y), _block(A, O_W, Y.N_WORDS),
             _block(A, O_F, Y.N_FG), _block(A, O_FP, Y.N_FG), _block(A, O_INP, Y.N_INPUTS), _block(A, O_AP, A_.N_AP),
-            _block(A, O_SV, N_SV), _block(A, O_DOS, N_D), A[O_C * LANES:(O_C + 9) * LANES].reshape((3, 3, LANES)),
-            _block(A, O_OUT, Y.N_OUT), _block(A, O_DYNOW, Y.N_Y), _block(A, O_ADA, 3))
+            _block(A, O_SV, N_SV), _block(A, O_DOS, N_D), _view(A, O_C * LANES, (3, 3, LANES)),
+            _block(A, O_OUT, Y.N_OUT), _block(A, O_DYNOW, Y.N_Y), _block(A, O_ADA, 3), _block(A, O_ATT, N_ATT),
+            _block(A, O_LAW, N_LAW))
 
 
-@pass_kernel
-def _step_pass(n, A, fg_due, pwm_due, first, h, phase, pwm_period, min_pulse, howe, bits, pipeline, fg_s,
-               fg1_x, fg1_y, fg2_x, fg2_p, fg2_y, n_trim):
-    """One analog step of every run: run_machine's loop body on column s (the attitude, the
-    function generator's sample when due, the jets' duty cycles at the start of a PWM period,
-    analog_step). One body, as in run_machine, rather than a pass per part: split, the parts
-    compiled to other fused multiply-adds than the one-run machine's (the rudder and yaw rate of
-    a whole entry differed in the last bits), and the fan must equal run_batch to the bit."""
-    y, dy, dy_prev, w, f, f_pending, inp, ap, sv, dos, c, out, dy_now, ada = _views(A)
-    jet_moments = A[T_JET_MOMENTS:T_JET_MOMENTS + 18].reshape((6, 3))
-    jet_flow = A[T_JET_FLOW:T_JET_FLOW + 6]
-    trim_alpha_deg = A[T_TRIM_ALPHA:T_TRIM_ALPHA + n_trim]
-    trim_de_deg = A[T_TRIM_DE:T_TRIM_DE + n_trim]
+@exact_pass_kernel
+def _attitude_pass(n, A):
+    """SIMD pass: each run's attitude at this step (analog_attitude) into the att block."""
+    y, dy, dy_prev, w, f, f_pending, inp, ap, sv, dos, c, out, dy_now, ada, att, law = _views(A)
     for s in range(n):
-        a = analog_attitude(y, c, s)
+        (att[0, s], att[1, s], att[2, s], att[3, s], att[4, s], att[5, s], att[6, s], att[7, s], att[8, s],
+         att[9, s], att[10, s], att[11, s], att[12, s], att[13, s], att[14, s], att[15, s]) = analog_attitude(y, c, s)
+
+
+@exact_pass_kernel
+def _dos_pass(n, A, fg_due, pwm_due, phase, pwm_period, min_pulse, howe, bits, pipeline, fg_s,
+              fg1_x, fg1_y, fg2_x, fg2_p, fg2_y):
+    """Scalar pass (table searches, libm, the jets' bit logic): the function generator's sample
+    when due, the jets' duty cycles at the start of a PWM period, the jets on at this step."""
+    y, dy, dy_prev, w, f, f_pending, inp, ap, sv, dos, c, out, dy_now, ada, att, law = _views(A)
+    for s in range(n):
         if fg_due:
-            fg_sample(s, a[0], y, w, f, f_pending, dos, howe, bits, pipeline, fg_s, fg1_x, fg1_y, fg2_x, fg2_p, fg2_y)
+            fg_sample(s, att[0, s], y, w, f, f_pending, dos, howe, bits, pipeline, fg_s, fg1_x, fg1_y, fg2_x, fg2_p,
+                      fg2_y)
         if pwm_due:
             jet_duties(y, w, out, ap, dos, s)
-        analog_step(s, a, first, h, phase, pwm_period, min_pulse, y, dy, dy_prev, w, f, inp, ap, sv,
-                    trim_alpha_deg, trim_de_deg, jet_moments, jet_flow, c, out, dos)
+        step_jets(s, phase, pwm_period, min_pulse, y, inp, dos)
+
+
+@exact_pass_kernel
+def _torque_pass(n, A, jet_moments, jet_flow):
+    """SIMD pass: the torque and flow of each run's jets (step_jets' mask). The tables are
+    arrays of their own: loads at fixed addresses of A, against its stores at rows, are
+    dependences LLVM cannot measure; from another array, a run-time overlap check of each."""
+    y, dy, dy_prev, w, f, f_pending, inp, ap, sv, dos, c, out, dy_now, ada, att, law = _views(A)
+    for s in range(n):
+        law[L_MX, s], law[L_MY, s], law[L_MZ, s], law[L_FLOW, s] = _jet_torque(dos[D_JETS, s], jet_moments, jet_flow)
+
+
+@exact_pass_kernel
+def _laws_pass(n, A):
+    """SIMD pass: each run's analog rates and the TRFCS's commands (machine_kernel.step_laws).
+    Its loads are all rows of A, a fixed distance from its stores: no run-time overlap check
+    (the table reads have passes of their own)."""
+    y, dy, dy_prev, w, f, f_pending, inp, ap, sv, dos, c, out, dy_now, ada, att, law = _views(A)
+    for s in range(n):
+        a = (att[0, s], att[1, s], att[2, s], att[3, s], att[4, s], att[5, s], att[6, s], att[7, s], att[8, s],
+             att[9, s], att[10, s], att[11, s], att[12, s], att[13, s], att[14, s], att[15, s])
+        torque = (law[L_MX, s], law[L_MY, s], law[L_MZ, s], law[L_FLOW, s])
+        law[L_ALPHA_CMD, s], law[L_MU_WANTED, s] = step_laws(s, a, dos[D_JETS, s], torque, y, dy, w, f, inp, ap, sv,
+                                                             c, out)
+
+
+@exact_pass_kernel
+def _trim_pass(n, A, trim_alpha_deg, trim_de_deg):
+    """SIMD pass: the elevator's trim for each run's alpha_cmd (the trim table, as _torque_pass's)."""
+    y, dy, dy_prev, w, f, f_pending, inp, ap, sv, dos, c, out, dy_now, ada, att, law = _views(A)
+    for s in range(n):
+        law[L_DE_CMD, s] = elevator_trim(law[L_ALPHA_CMD, s], trim_alpha_deg, trim_de_deg)
+
+
+@exact_pass_kernel
+def _controls_pass(n, A):
+    """SIMD pass: each run's control surfaces (machine_kernel.step_controls)."""
+    y, dy, dy_prev, w, f, f_pending, inp, ap, sv, dos, c, out, dy_now, ada, att, law = _views(A)
+    for s in range(n):
+        step_controls(s, att[2, s], law[L_ALPHA_CMD, s], law[L_MU_WANTED, s], law[L_DE_CMD, s], y, dy, inp, ap, out,
+                      dos)
+
+
+@exact_pass_kernel
+def _update_pass(n, A, first, h):
+    """SIMD passes: the Adams-Bashforth step of every state of every run, then the quaternion's
+    norm and the propellant's floor."""
+    y, dy, dy_prev, w, f, f_pending, inp, ap, sv, dos, c, out, dy_now, ada, att, law = _views(A)
+    for i in range(Y.N_Y):
+        for s in range(n):
+            ab2_update(i, s, first, h, y, dy, dy_prev)
+    for s in range(n):
+        step_end(s, y)
+
+
+@exact_kernel
+def _step(n, A, fg_due, pwm_due, first, h, phase, pwm_period, min_pulse, howe, bits, pipeline, fg_s,
+          fg1_x, fg1_y, fg2_x, fg2_p, fg2_y, trim_alpha_deg, trim_de_deg, jet_moments, jet_flow):
+    """One analog step of every run: run_machine's loop body (machine_kernel.analog_step's parts,
+    in its order) as passes over the runs."""
+    _attitude_pass(n, A)
+    _dos_pass(n, A, fg_due, pwm_due, phase, pwm_period, min_pulse, howe, bits, pipeline, fg_s, fg1_x, fg1_y, fg2_x,
+              fg2_p, fg2_y)
+    _torque_pass(n, A, jet_moments, jet_flow)
+    _laws_pass(n, A)
+    _trim_pass(n, A, trim_alpha_deg, trim_de_deg)
+    _controls_pass(n, A)
+    _update_pass(n, A, first, h)
 
 
 # rows of the per-run trackers (T, [tracker, run]): peaks as batch.peaks_of takes them from the
@@ -212,8 +321,8 @@ def _record_end(s, reason, tick, LAST, T, run, end_reason, end_tick_out, end_row
         end_track[r, i] = T[i, s]
 
 
-@kernel
-def fly_fan_kernel(tick, end_tick, mc, A, n_trim, X, U, P, DWORK, DAUX, ROWS, LAST, PROF, T, p0, d0, run,
+@exact_kernel
+def fly_fan_kernel(tick, end_tick, mc, A, X, U, P, DWORK, DAUX, ROWS, LAST, PROF, T, p0, d0, run,
                    atm_h0_ft, atm_dh_ft, atm_columns, fg1_x, fg1_y, fg2_x, fg2_p, fg2_y,
                    sched, trim_alpha_deg, trim_de_deg, jet_moments, jet_flow,
                    end_reason, end_tick_out, end_row, end_track, tel_every, tel_slot, tel_rows, tel_count):
@@ -226,7 +335,7 @@ def fly_fan_kernel(tick, end_tick, mc, A, n_trim, X, U, P, DWORK, DAUX, ROWS, LA
     end_track (T's column at the end). Runs with tel_slot[s] >= 0 record every tel_every-th
     telemetry row into tel_rows[slot] (tel_count[slot] of them). Returns the runs still flying
     (0: all ended)."""
-    Yf, DY, DYP, W, F, FP, INP, AP, SV, DOS, Cf, OUT, DYNOW, ADA = _views(A)
+    Yf, DY, DYP, W, F, FP, INP, AP, SV, DOS, Cf, OUT, DYNOW, ADA, ATT, LAW = _views(A)
     n = X.shape[0]
     (analog_ticks, frame_ticks, fg_ticks, telemetry_ticks, pwm_ticks, bits, howe, pipeline, h, pwm_period, min_pulse,
      stop_h, stop_v) = machine_constants(mc)
@@ -286,8 +395,9 @@ def fly_fan_kernel(tick, end_tick, mc, A, n_trim, X, U, P, DWORK, DAUX, ROWS, LA
                                 atm_h0_ft, atm_dh_ft, atm_columns, fg2_x, fg2_p, fg2_y, DWORK[s], DAUX[s])
 
         phase = pwm_phase
-        _step_pass(n, A, fg_phase < analog_ticks, phase < analog_ticks, started == 0, h, phase, pwm_period, min_pulse,
-                   howe, bits, pipeline, fg_ticks / TICKS_PER_S, fg1_x, fg1_y, fg2_x, fg2_p, fg2_y, n_trim)
+        _step(n, A, fg_phase < analog_ticks, phase < analog_ticks, started == 0, h, phase, pwm_period, min_pulse,
+              howe, bits, pipeline, fg_ticks / TICKS_PER_S, fg1_x, fg1_y, fg2_x, fg2_p, fg2_y, trim_alpha_deg,
+              trim_de_deg, jet_moments, jet_flow)
         started = 1
         tick += analog_ticks
         fg_phase += analog_ticks
@@ -393,9 +503,8 @@ def _fly_group(runs, telemetry_every, telemetry_runs, end_tick):
     ms = [r.machine for r in runs]
     m0 = ms[0]
     A = np.zeros(N_FLAT)
-    n_trim = m0.trim_alpha_deg.shape[0]
-    if m0.ap.shape[0] != A_.N_AP or n_trim > 16:
-        raise ValueError("hybrid fan: the machine's parameter vector or trim table is not of the fan's layout")
+    if m0.ap.shape[0] != A_.N_AP:
+        raise ValueError("hybrid fan: the machine's parameter vector is not of the fan's layout")
     flat = A[:N_ROWS * LANES].reshape((N_ROWS, LANES))
     for name, attr in (("y", "y"), ("dy", "dy"), ("dy_prev", "dy_prev"), ("w", "w"), ("f", "f"),
                        ("f_pending", "f_pending"), ("inp", "inp"), ("ap", "ap"), ("dos", "dos"), ("out", "out")):
@@ -405,10 +514,6 @@ def _fly_group(runs, telemetry_every, telemetry_runs, end_tick):
             flat[row0:row0 + v.shape[0], j] = v
     for j, m in enumerate(ms):
         flat[O_C:O_C + 9, j] = m.c.reshape(9)
-    A[T_JET_MOMENTS:T_JET_MOMENTS + 18] = m0.jet_moments.reshape(18)
-    A[T_JET_FLOW:T_JET_FLOW + 6] = m0.jet_flow
-    A[T_TRIM_ALPHA:T_TRIM_ALPHA + n_trim] = m0.trim_alpha_deg
-    A[T_TRIM_DE:T_TRIM_DE + n_trim] = m0.trim_de_deg
     st0 = m0.setup
     X = np.ascontiguousarray(np.stack([m.setup.state for m in ms]))
     U = np.ascontiguousarray(np.stack([m.setup.inputs for m in ms]))
@@ -438,7 +543,7 @@ def _fly_group(runs, telemetry_every, telemetry_runs, end_tick):
     end_row = np.zeros((n, C.N_CHANNELS))
     end_track = np.zeros((n, N_TRACK))
     veh = m0.vehicle
-    fly_fan_kernel(int(m0.tick), int(end_tick), m0.mc, A, n_trim, X, U, P, DWORK, DAUX, ROWS, LAST, PROF,
+    fly_fan_kernel(int(m0.tick), int(end_tick), m0.mc, A, X, U, P, DWORK, DAUX, ROWS, LAST, PROF,
                    T, p0, d0, run, st0.atm_h0_ft, st0.atm_dh_ft, st0.atm_columns, veh.fg1_x, veh.fg1_y, veh.fg2_x,
                    veh.fg2_p, veh.fg2_y, m0.sched, m0.trim_alpha_deg, m0.trim_de_deg, m0.jet_moments, m0.jet_flow,
                    end_reason, end_ticks, end_row, end_track, every, tel_slot, tel_rows, tel_count)

@@ -35,3 +35,18 @@ inline_kernel = numba.njit(**OPTIONS, inline="always")
 # inlined laws receive (not pruned where a law branches) are calls inside the loop, which stop
 # LLVM vectorizing it
 pass_kernel = numba.njit(**OPTIONS, _nrt=False)
+
+# The analog step, which the one-run machine (machine_kernel.run_machine) flies as one loop body
+# and the hybrid fan (sim_core.hybrid_fan) as SIMD passes over the runs, compiled with none of
+# fastmath's licences: each licence lets LLVM round by the shape of the code around an operation
+# (a multiply and an add fused where both sit in one block, a division by a divisor used twice
+# turned into a reciprocal), so the same expression gave other last bits in the two. Without
+# them every operation is IEEE's, the same in a scalar loop, a SIMD lane or another split of the
+# passes, and a fan run equals the run flown alone to the bit by construction. The small kernels
+# the step calls are inline_kernels, which take their caller's flags. Beware: numba compiles a
+# kernel that a caller's compilation meets first with the caller's fastmath, not its own when
+# it has none (seen: an exact pass compiled from a fastmath caller did fuse), so an exact kernel
+# is only called from exact ones (or from Python).
+EXACT_OPTIONS = dict(cache=True, nogil=True, error_model="numpy")
+exact_kernel = numba.njit(**EXACT_OPTIONS)
+exact_pass_kernel = numba.njit(**EXACT_OPTIONS, _nrt=False)

@@ -18,7 +18,8 @@ import numpy as np
 from sim_core import variables as C
 from sim_core.analog import params as A
 from sim_core.analog import state as Y
-from sim_core.analog.dynamics import analog_attitude, analog_controls, analog_derivatives, analog_rates
+from sim_core.analog.dynamics import (_jet_torque, analog_attitude, analog_controls_de, analog_derivatives,
+                                     analog_rates_jets, elevator_trim)
 from sim_core.analog.trfcs import N_SV, bank_command, pitch_command, schedule_values
 from sim_core.digital import state as S
 from sim_core.digital.frame import fill_digital_channels
@@ -28,7 +29,7 @@ from sim_core.dos.modes import END_BUFFER_FULL, END_GROUND, END_NONFINITE, END_R
 from sim_core.dos.reaction_jets import jets_for_commands, pwm_command, pwm_duty
 from sim_core.dos.timing import TICKS_PER_S
 from sim_core.dos.transfers import quantize
-from sim_core.jit import inline_kernel, kernel
+from sim_core.jit import exact_kernel, inline_kernel, kernel
 from sim_core.units import DEG_PER_RAD, FT_PER_NM
 from sim_core.vehicle import FG1_CL_BETA, FG1_CL_DA, FG1_CN_BETA, FG1_CN_DA, FG2_CD, FG2_CL, FG2_CM, FG2_CY_BETA
 
@@ -297,34 +298,80 @@ def fg_sample(s, alpha, y, w, f, f_pending, dos, howe, bits, pipeline, fg_s, fg1
 
 
 @inline_kernel
+def step_jets(s, phase, pwm_period, min_pulse, y, inp, dos):
+    """The jets on at this point of the PWM period, for run s's analog step (into dos)."""
+    dos[D_JETS, s] = _jet_mask(y[Y.Y_PROPELLANT, s], dos[D_DUTY_PITCH, s], dos[D_DUTY_ROLL, s], dos[D_DUTY_YAW, s],
+                               phase, pwm_period, min_pulse, int(inp[Y.I_JET_STUCK_ON, s]),
+                               int(inp[Y.I_JET_FAILED_OFF, s]))
+
+
+@inline_kernel
+def step_laws(s, att, jets, torque, y, dy, w, f, inp, ap, sv, c, out):
+    """The analog's rates of run s at the attitude att (analog_attitude) with the jets on (the
+    mask ``jets``) and their torque (_jet_torque's tuple), then the TRFCS's commands: returns
+    (alpha_cmd, mu wanted)."""
+    # analog_derivatives without the Euler angles (which only telemetry reads)
+    nz_g = analog_rates_jets(y, w, f, inp, ap, jets, torque, c, att, dy, out, s)
+    alpha_cmd, excess = pitch_command(y, w, inp, ap, sv, nz_g, s)
+    return alpha_cmd, bank_command(y, w, inp, ap, sv, excess, s)
+
+
+@inline_kernel
+def step_controls(s, mu, alpha_cmd, mu_wanted, de_cmd, y, dy, inp, ap, out, dos):
+    """The control surfaces of run s for the TRFCS's commands and the trim table's de_cmd; the
+    attitude's rates kept for Howe's compensation."""
+    analog_controls_de(y, inp, ap, de_cmd, mu, alpha_cmd, mu_wanted, dy, out, s)
+    dos[D_LAST_ALPHA_DOT, s] = out[Y.O_ALPHA_DOT, s]
+    dos[D_LAST_BETA_DOT, s] = out[Y.O_BETA_DOT, s]
+    dos[D_LAST_MU_DOT, s] = out[Y.O_MU_DOT, s]
+
+
+@inline_kernel
+def step_rates(s, att, y, dy, w, f, inp, ap, sv, trim_alpha_deg, trim_de_deg, jet_moments, jet_flow, c, out, dos):
+    """dy/dt of run s at the attitude att with the jets of step_jets: the analog's rates, the
+    TRFCS, the actuators (step_laws, then step_controls)."""
+    jets = dos[D_JETS, s]
+    alpha_cmd, mu_wanted = step_laws(s, att, jets, _jet_torque(jets, jet_moments, jet_flow), y, dy, w, f, inp, ap, sv,
+                                     c, out)
+    step_controls(s, att[2], alpha_cmd, mu_wanted, elevator_trim(alpha_cmd, trim_alpha_deg, trim_de_deg), y, dy, inp,
+                  ap, out, dos)
+
+
+@inline_kernel
+def ab2_update(i, s, first, h, y, dy, dy_prev):
+    """The second-order Adams-Bashforth step of state i of run s (Euler on the first step,
+    ``first``: the history is empty)."""
+    d = dy[i, s]
+    previous = d if first else dy_prev[i, s]
+    y[i, s] += h * (1.5 * d - 0.5 * previous)
+    dy_prev[i, s] = d
+
+
+@inline_kernel
+def step_end(s, y):
+    """After the step: the quaternion back to unit length, the propellant not below zero."""
+    q0, q1, q2, q3 = y[Y.Y_Q0, s], y[Y.Y_Q1, s], y[Y.Y_Q2, s], y[Y.Y_Q3, s]
+    inv_norm = 1.0 / math.sqrt(q0 * q0 + q1 * q1 + q2 * q2 + q3 * q3)
+    y[Y.Y_Q0, s] = q0 * inv_norm
+    y[Y.Y_Q1, s] = q1 * inv_norm
+    y[Y.Y_Q2, s] = q2 * inv_norm
+    y[Y.Y_Q3, s] = q3 * inv_norm
+    propellant = y[Y.Y_PROPELLANT, s]
+    y[Y.Y_PROPELLANT, s] = 0.0 if propellant < 0.0 else propellant
+
+
+@inline_kernel
 def analog_step(s, att, first, h, phase, pwm_period, min_pulse, y, dy, dy_prev, w, f, inp, ap, sv,
                 trim_alpha_deg, trim_de_deg, jet_moments, jet_flow, c, out, dos):
     """One analog step of run s at the attitude att (analog_attitude): the jets on at this point
     of the PWM period, the analog's rates, the TRFCS, the actuators, and the second-order
-    Adams-Bashforth step (Euler on the first step, ``first``: the history is empty)."""
-    jets = _jet_mask(y[Y.Y_PROPELLANT, s], dos[D_DUTY_PITCH, s], dos[D_DUTY_ROLL, s], dos[D_DUTY_YAW, s], phase,
-                     pwm_period, min_pulse, int(inp[Y.I_JET_STUCK_ON, s]), int(inp[Y.I_JET_FAILED_OFF, s]))
-    dos[D_JETS, s] = jets
-    # analog_derivatives without the Euler angles (which only telemetry reads)
-    nz_g = analog_rates(y, w, f, inp, ap, jets, jet_moments, jet_flow, c, att, dy, out, s)
-    alpha_cmd, excess = pitch_command(y, w, inp, ap, sv, nz_g, s)
-    mu_wanted = bank_command(y, w, inp, ap, sv, excess, s)
-    analog_controls(y, inp, ap, trim_alpha_deg, trim_de_deg, att[2], alpha_cmd, mu_wanted, dy, out, s)
-    dos[D_LAST_ALPHA_DOT, s] = out[Y.O_ALPHA_DOT, s]
-    dos[D_LAST_BETA_DOT, s] = out[Y.O_BETA_DOT, s]
-    dos[D_LAST_MU_DOT, s] = out[Y.O_MU_DOT, s]
-    if first:
-        for i in range(Y.N_Y):
-            dy_prev[i, s] = dy[i, s]
+    Adams-Bashforth step. The parts are the hybrid fan's passes over its runs (sim_core.hybrid_fan),
+    in this order; compiled without fastmath (jit.exact_kernel), they give the same bits there."""
+    step_jets(s, phase, pwm_period, min_pulse, y, inp, dos)
+    step_rates(s, att, y, dy, w, f, inp, ap, sv, trim_alpha_deg, trim_de_deg, jet_moments, jet_flow, c, out, dos)
     for i in range(Y.N_Y):
-        step = 1.5 * dy[i, s] - 0.5 * dy_prev[i, s]
-        y[i, s] += h * step
-        dy_prev[i, s] = dy[i, s]
-    inv_norm = 1.0 / math.sqrt(y[Y.Y_Q0, s] ** 2 + y[Y.Y_Q1, s] ** 2 + y[Y.Y_Q2, s] ** 2 + y[Y.Y_Q3, s] ** 2)
-    for i in range(Y.Y_Q0, Y.Y_Q3 + 1):
-        y[i, s] *= inv_norm
-    if y[Y.Y_PROPELLANT, s] < 0.0:
-        y[Y.Y_PROPELLANT, s] = 0.0
+        ab2_update(i, s, first, h, y, dy, dy_prev)
+    step_end(s, y)
 
 
 @inline_kernel
@@ -339,7 +386,7 @@ def machine_constants(mc):
             mc[MC_STOP_VELOCITY_FPS])
 
 
-@kernel
+@exact_kernel
 def run_machine(tick, end_tick, mc, x, u, p, dwork, daux, atm_h0_ft, atm_dh_ft, atm_columns,
                 fg1_x, fg1_y, fg2_x, fg2_p, fg2_y, profile_v_fps, profile_rtg_ft, profile_crtg_ft,
                 y, dy, dy_prev, w, f, f_pending, inp, ap, sched, trim_alpha_deg, trim_de_deg,

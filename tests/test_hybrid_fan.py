@@ -149,21 +149,29 @@ def _packed(asm):
     return len(re.findall(r"\bv?(?:mul|add|sub|div|sqrt|fmadd\d*)pd\b", asm))
 
 
-@pytest.mark.xfail(strict=True, reason="not yet vectorized: the step's function-generator sample and jet duties "
-                   "(table searches, libm's cos and sin) sit in the loop, as in run_machine, which the fan must "
-                   "equal to the bit; see the report of issue 12")
-def test_the_step_pass_compiles_to_simd_code():
-    """The analog step over the runs is meant to be a SIMD loop, as the 3-DOF fan's passes are
-    (tests/digital/test_fan.py): compiled afresh it would hold packed double instructions."""
+def _pass_args(name):
     from sim_core import hybrid_fan as H
-    from sim_core.vehicle import load_vehicle
 
-    veh = load_vehicle("trfcs_glider")
-    A = np.random.default_rng(1).random(H.N_FLAT)
-    A[H.T_TRIM_ALPHA:H.T_TRIM_ALPHA + 16] = np.sort(A[H.T_TRIM_ALPHA:H.T_TRIM_ALPHA + 16])
-    asm = _fresh_asm(H._step_pass, 64, A, False, False, False, 0.001, 3.0, 100.0, 5.0, False, 0, False, 0.004,
-                     veh.fg1_x, veh.fg1_y, veh.fg2_x, veh.fg2_p, veh.fg2_y, 16)
-    assert _packed(asm) >= 8
+    rng = np.random.default_rng(1)
+    A = rng.random(H.N_FLAT)
+    trim_alpha, trim_de = np.sort(rng.random(16)), rng.random(16)
+    jet_moments, jet_flow = rng.random((6, 3)), rng.random(6)
+    return {"_attitude_pass": (64, A), "_torque_pass": (64, A, jet_moments, jet_flow), "_laws_pass": (64, A),
+            "_trim_pass": (64, A, trim_alpha, trim_de), "_controls_pass": (64, A),
+            "_update_pass": (64, A, False, 0.001)}[name]
+
+
+@pytest.mark.parametrize("name", ["_attitude_pass", "_torque_pass", "_laws_pass", "_trim_pass", "_controls_pass",
+                                  "_update_pass"])
+def test_the_step_passes_compile_to_simd_code(name):
+    """The analog step over the runs is SIMD loops, as the 3-DOF fan's passes are
+    (tests/digital/test_fan.py): each pass but the scalar one (the function generator's table
+    searches, the jets' duty cycles and bit logic), compiled afresh, holds packed double
+    instructions. (A libm call, a load at a computed index or a view whose strides LLVM cannot
+    see in a pass would leave it a scalar loop, with no error: this is what catches it.)"""
+    from sim_core import hybrid_fan as H
+
+    assert _packed(_fresh_asm(getattr(H, name), *_pass_args(name))) >= 8
 
 
 def test_a_hybrid_sweep_flies_in_fans_and_gives_the_rows_run_batch_gives(tmp_path):

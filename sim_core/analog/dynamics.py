@@ -38,7 +38,7 @@ from sim_core.jit import inline_kernel, kernel
 from sim_core.vecmath import vsincos
 
 
-@kernel
+@inline_kernel
 def _actuator_rate(position, command, lo, hi, rate_max, tau):
     target = clamp(command, lo, hi)
     return clamp((target - position) / tau, -rate_max, rate_max)
@@ -46,13 +46,18 @@ def _actuator_rate(position, command, lo, hi, rate_max, tau):
 
 @inline_kernel
 def _jet_torque(jets_mask, jet_moments, jet_flow):
-    """Moments (ft lbf) and propellant flow (slug/s) of the jets that are on."""
+    """Moments (ft lbf) and propellant flow (slug/s) of the jets that are on (jets_mask: the bit
+    mask, as an int or a float)."""
     mx = my = mz = 0.0
     flow = 0.0
+    # the mask's bits read in floating point (exact for a mask below 2^53), the sums as selects:
+    # no branch and no float-to-int conversion in the analog step, which is SIMD code in
+    # sim_core.hybrid_fan; a jet that is off adds nothing, as the branch did
+    m = float(jets_mask)
     for k in range(6):
-        # the loads outside the test, the sums as selects: no branch in the analog step (SIMD code
-        # in sim_core.hybrid_fan); a jet that is off adds nothing, as the branch did
-        on = (jets_mask >> k) & 1 != 0
+        half = math.floor(m * 0.5)
+        on = m != 2.0 * half
+        m = half
         m0, m1, m2, fk = jet_moments[k, 0], jet_moments[k, 1], jet_moments[k, 2], jet_flow[k]
         mx = mx + m0 if on else mx
         my = my + m1 if on else my
@@ -86,6 +91,14 @@ def analog_rates(y, w, f, inp, ap, jets_mask, jet_moments, jet_flow, c, att, dy,
     the function-generator outputs ``f`` held, at the attitude ``att`` (analog_attitude(y, c),
     which also filled c); ``out`` receives the angles, rates and sensor signals. Returns the
     normal load factor, the TRFCS's input besides y and w."""
+    return analog_rates_jets(y, w, f, inp, ap, jets_mask, _jet_torque(jets_mask, jet_moments, jet_flow), c, att, dy,
+                             out, s)
+
+
+@inline_kernel
+def analog_rates_jets(y, w, f, inp, ap, jets_mask, torque, c, att, dy, out, s):
+    """analog_rates with the jets' torque and flow given (_jet_torque's tuple): the hybrid fan
+    sums the jets in a pass of its own, apart from the step's other table reads."""
     p_rate, q_rate, r_rate = y[Y.Y_P, s], y[Y.Y_Q, s], y[Y.Y_R, s]
     q0, q1, q2, q3 = y[Y.Y_Q0, s], y[Y.Y_Q1, s], y[Y.Y_Q2, s], y[Y.Y_Q3, s]
     da, dr = y[Y.Y_DA, s], y[Y.Y_DR, s]
@@ -110,7 +123,7 @@ def analog_rates(y, w, f, inp, ap, jets_mask, jet_moments, jet_flow, c, att, dy,
     c00, c01, c02 = c[0, 0, s], c[0, 1, s], c[0, 2, s]
     c10, c11, c12 = c[1, 0, s], c[1, 1, s], c[1, 2, s]
     c20, c21, c22 = c[2, 0, s], c[2, 1, s], c[2, 2, s]
-    mx, my, mz, flow = _jet_torque(jets_mask, jet_moments, jet_flow)
+    mx, my, mz, flow = torque
 
     # eqs. 45-47: no aerodynamic damping derivatives, as in the seed; the TRFCS supplies damping
     qsb = qbar * s_ft2 * b
@@ -196,14 +209,27 @@ def analog_rates(y, w, f, inp, ap, jets_mask, jet_moments, jet_flow, c, att, dy,
 
 
 @inline_kernel
+def elevator_trim(alpha_cmd, trim_alpha_deg, trim_de_deg):
+    """delta_E = f1(alpha_cmd): the trim table (rad)."""
+    return math.radians(fg1_fixed(math.degrees(alpha_cmd), trim_alpha_deg, trim_de_deg))
+
+
+@inline_kernel
 def analog_controls(y, inp, ap, trim_alpha_deg, trim_de_deg, mu, alpha_cmd, mu_wanted, dy, out, s):
     """The control surfaces: delta_E = f1(alpha_cmd) (the trim table), the bank command's rate
     limiter, eqs. 57-58 for delta_a and delta_r, and the rate-limited actuators, for the TRFCS's
     alpha_cmd and mu_c (eqs. 56, 59)."""
+    analog_controls_de(y, inp, ap, elevator_trim(alpha_cmd, trim_alpha_deg, trim_de_deg), mu, alpha_cmd, mu_wanted,
+                       dy, out, s)
+
+
+@inline_kernel
+def analog_controls_de(y, inp, ap, de_cmd, mu, alpha_cmd, mu_wanted, dy, out, s):
+    """analog_controls with the trim table's delta_E given (the hybrid fan looks it up in a pass
+    of its own)."""
     de, da, dr = y[Y.Y_DE, s], y[Y.Y_DA, s], y[Y.Y_DR, s]
     mu_c = y[Y.Y_MU_CMD, s]
     elevator_stuck = inp[Y.I_ELEVATOR_STUCK, s] != 0.0
-    de_cmd = math.radians(fg1_fixed(math.degrees(alpha_cmd), trim_alpha_deg, trim_de_deg))
     # the roll loop follows a rate-limited bank command: rolling fast about the body axis at high
     # alpha throws the pitch axis about through the (Iz - Ix) R P coupling of eq. 43
     mu_c_dot = clamp((mu_wanted - mu_c) / ap[A.AP_MU_CMD_TAU_S, s], -ap[A.AP_MU_RATE_MAX, s], ap[A.AP_MU_RATE_MAX, s])

@@ -15,6 +15,7 @@ from sim_core.analog import params as A
 from sim_core.analog import state as Y
 from sim_core.dos.function_generator import fg1
 from sim_core.jit import inline_kernel, kernel
+from sim_core.vecmath import vsincos
 
 
 # schedule values of the pitch law (sv), evaluated once per digital frame
@@ -116,7 +117,7 @@ def pitch_command(y, w, inp, ap, sv, nz_g, s):
     alpha_cmd = alpha_ref + k_fast * (tdot_f - tdot_s) + k_slow * slow_scale * excess - k_q * q
     # the pull-out's rate term (scheduled in V): the sink rate itself, without the skip path's
     # 15 s lag, so alpha comes down as the fall is arrested, not after the climb has begun
-    alpha_cmd -= k_hdot * hdot_scale * v * math.sin(gamma)
+    alpha_cmd -= k_hdot * hdot_scale * v * vsincos(gamma)[0]  # not libm's: the fan's step is SIMD code
     # authority limiters: more lift (higher alpha) when the dynamic pressure runs over its limit,
     # less when the load factor does; the load limit wins, being applied last
     if qbar > qbar_limit:
@@ -158,7 +159,7 @@ def bank_command(y, w, inp, ap, sv, tdot_cmd_excess, s):
     return clamp(wanted, -limit, limit)
 
 
-@kernel
+@inline_kernel
 def lateral_commands(y, mu, mu_c, ap, s):
     """Eqs. 57-58 with the actuators' present positions closing the aileron-rudder cross-feeds."""
     delta_a = ap[A.AP_K1, s] * (mu - mu_c) + ap[A.AP_K2, s] * y[Y.Y_P, s] + ap[A.AP_K3, s] * y[Y.Y_DR, s]

@@ -60,18 +60,26 @@ def fg2(x, p, xs, ps, curves):
 
 
 @inline_kernel
+def _segment_index_fixed(x, xs):
+    """segment's index i, counted over a fixed number of points (a curve of at most
+    POINTS_PER_CURVE points), every branch a select."""
+    last = xs.shape[0] - 1
+    i = 0
+    for k in range(1, POINTS_PER_CURVE - 1):
+        xk = xs[min(k, last)]  # loaded unconditionally: a load under a branch stops LLVM vectorizing
+        i += 1 if (k < last) & (x >= xk) else 0
+    return i
+
+
+@inline_kernel
 def segment_fixed(x, xs):
     """segment(x, xs) for a curve of at most POINTS_PER_CURVE points, to the bit, without a data-
     dependent loop or branch: the index counted over a fixed number of points, every branch a
     select, so a loop over many runs that looks a curve up still becomes SIMD code
     (sim_core.hybrid_fan). Beyond the last point the index stays, as min() keeps the load in
     bounds."""
-    n = xs.shape[0]
-    last = n - 1
-    i = 0
-    for k in range(1, POINTS_PER_CURVE - 1):
-        xk = xs[min(k, last)]  # loaded unconditionally: a load under a branch stops LLVM vectorizing
-        i += 1 if (k < last) & (x >= xk) else 0
+    last = xs.shape[0] - 1
+    i = _segment_index_fixed(x, xs)
     f = (x - xs[i]) / (xs[i + 1] - xs[i])
     f = 0.0 if x <= xs[0] else f
     f = 1.0 if x >= xs[last] else f
@@ -80,9 +88,23 @@ def segment_fixed(x, xs):
 
 @inline_kernel
 def fg1_fixed(x, xs, ys):
-    """fg1 through segment_fixed: the same value to the bit, for a curve of up to 16 points."""
-    i, f = segment_fixed(x, xs)
-    y0, y1 = ys[i], ys[i + 1]
+    """fg1 through segment_fixed's index: the same value to the bit, for a curve of up to 16
+    points. The segment's ends are picked from the points by selects, not loaded at the computed
+    index: a load at a computed index is one whose bounds LLVM cannot check against the stores
+    of a loop over many runs, which it then does not vectorize."""
+    last = xs.shape[0] - 1
+    i = _segment_index_fixed(x, xs)
+    x0 = x1 = y0 = y1 = 0.0
+    for k in range(POINTS_PER_CURVE - 1):
+        j = min(k, last - 1)
+        here = k == i
+        x0 = xs[j] if here else x0
+        x1 = xs[j + 1] if here else x1
+        y0 = ys[j] if here else y0
+        y1 = ys[j + 1] if here else y1
+    f = (x - x0) / (x1 - x0)
+    f = 0.0 if x <= xs[0] else f
+    f = 1.0 if x >= xs[last] else f
     y = y0 + f * (y1 - y0)
     return y1 if f == 1.0 else y
 
