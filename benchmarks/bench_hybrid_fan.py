@@ -101,6 +101,7 @@ def pass_profile(scenarios, reps=400):
      _, _) = (int(mc[0]), int(mc[1]), int(mc[2]), int(mc[3]), int(mc[6]), int(mc[4]), mc[5] != 0, mc[10] != 0,
               mc[0] / TICKS_PER_S, mc[6], mc[7], 0, 0)
     fg_s = fg_ticks / TICKS_PER_S
+    jet_table = np.zeros((H.N_JET_MASKS, 4))  # its values do not change the pass's time
 
     @numba.njit
     def time_pass(which, reps, A, X, U, P, DWORK, DAUX, ROWS, PROF):
@@ -110,15 +111,13 @@ def pass_profile(scenarios, reps=400):
                 H._attitude_pass(n, A)
             elif which == 1:
                 H._dos_pass(n, A, False, False, 17.0 * analog_ticks, pwm_period, min_pulse, howe, bits, pipeline, fg_s,
-                            fg1_x, fg1_y, fg2_x, fg2_p, fg2_y)
+                            fg1_x, fg1_y, fg2_x, fg2_p, fg2_y, jet_table)
             elif which == 2:
                 H._dos_pass(n, A, True, False, 17.0 * analog_ticks, pwm_period, min_pulse, howe, bits, pipeline, fg_s,
-                            fg1_x, fg1_y, fg2_x, fg2_p, fg2_y)
+                            fg1_x, fg1_y, fg2_x, fg2_p, fg2_y, jet_table)
             elif which == 3:
                 H._dos_pass(n, A, False, True, 0.0, pwm_period, min_pulse, howe, bits, pipeline, fg_s,
-                            fg1_x, fg1_y, fg2_x, fg2_p, fg2_y)
-            elif which == 4:
-                H._torque_pass(n, A, jm, jf)
+                            fg1_x, fg1_y, fg2_x, fg2_p, fg2_y, jet_table)
             elif which == 5:
                 H._laws_pass(n, A)
             elif which == 6:
@@ -142,9 +141,9 @@ def pass_profile(scenarios, reps=400):
 
     per_s = {"step": TICKS_PER_S / analog_ticks, "fg": TICKS_PER_S / fg_ticks, "pwm": TICKS_PER_S / pwm_ticks,
              "frame": TICKS_PER_S / frame_ticks, "telemetry": TICKS_PER_S / telemetry_ticks}
-    passes = [("attitude (SIMD)", 0, "step"), ("dos: jets on (scalar)", 1, "step"),
+    passes = [("attitude (SIMD)", 0, "step"), ("dos: jets on, torque table (scalar)", 1, "step"),
               ("dos: + function generator (scalar)", 2, "fg"), ("dos: + jet duty cycles (scalar)", 3, "pwm"),
-              ("jet torque (SIMD)", 4, "step"), ("rates and laws (SIMD)", 5, "step"), ("trim (SIMD)", 6, "step"),
+              ("rates and laws (SIMD)", 5, "step"), ("trim (SIMD)", 6, "step"),
               ("controls (SIMD)", 7, "step"), ("AB2 update (SIMD)", 8, "step"), ("frame_words (scalar)", 9, "frame"),
               ("telemetry_row (scalar)", 10, "telemetry"), ("frame_transfers, RK4 (scalar)", 11, "frame")]
     times = {}

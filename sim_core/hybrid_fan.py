@@ -134,11 +134,26 @@ def _attitude_pass(n, A):
          att[9, s], att[10, s], att[11, s], att[12, s], att[13, s], att[14, s], att[15, s]) = analog_attitude(y, c, s)
 
 
+N_JET_MASKS = 64  # the six jets' on/off masks
+
+
+@inline_kernel
+def _fill_jet_table(table, jet_moments, jet_flow):
+    """_jet_torque of every jet mask, [mask, (mx, my, mz, flow)]: the same sums in the same order
+    as the one-run machine makes them at each step, so the same bits (sums only: no rounding
+    that fastmath could change)."""
+    for mask in range(N_JET_MASKS):
+        table[mask, 0], table[mask, 1], table[mask, 2], table[mask, 3] = _jet_torque(float(mask), jet_moments,
+                                                                                     jet_flow)
+
+
 @exact_pass_kernel
 def _dos_pass(n, A, fg_due, pwm_due, phase, pwm_period, min_pulse, howe, bits, pipeline, fg_s,
-              fg1_x, fg1_y, fg2_x, fg2_p, fg2_y):
+              fg1_x, fg1_y, fg2_x, fg2_p, fg2_y, jet_table):
     """Scalar pass (table searches, libm, the jets' bit logic): the function generator's sample
-    when due, the jets' duty cycles at the start of a PWM period, the jets on at this step."""
+    when due, the jets' duty cycles at the start of a PWM period, the jets on at this step and
+    their torque (looked up by mask in jet_table: a SIMD pass summing the six jets cost more than
+    the rest of the step's laws)."""
     y, dy, dy_prev, w, f, f_pending, inp, ap, sv, dos, c, out, dy_now, ada, att, law = _views(A)
     for s in range(n):
         if fg_due:
@@ -147,16 +162,9 @@ def _dos_pass(n, A, fg_due, pwm_due, phase, pwm_period, min_pulse, howe, bits, p
         if pwm_due:
             jet_duties(y, w, out, ap, dos, s)
         step_jets(s, phase, pwm_period, min_pulse, y, inp, dos)
-
-
-@exact_pass_kernel
-def _torque_pass(n, A, jet_moments, jet_flow):
-    """SIMD pass: the torque and flow of each run's jets (step_jets' mask). The tables are
-    arrays of their own: loads at fixed addresses of A, against its stores at rows, are
-    dependences LLVM cannot measure; from another array, a run-time overlap check of each."""
-    y, dy, dy_prev, w, f, f_pending, inp, ap, sv, dos, c, out, dy_now, ada, att, law = _views(A)
-    for s in range(n):
-        law[L_MX, s], law[L_MY, s], law[L_MZ, s], law[L_FLOW, s] = _jet_torque(dos[D_JETS, s], jet_moments, jet_flow)
+        mask = int(dos[D_JETS, s])
+        law[L_MX, s], law[L_MY, s] = jet_table[mask, 0], jet_table[mask, 1]
+        law[L_MZ, s], law[L_FLOW, s] = jet_table[mask, 2], jet_table[mask, 3]
 
 
 @exact_pass_kernel
@@ -175,7 +183,9 @@ def _laws_pass(n, A):
 
 @exact_pass_kernel
 def _trim_pass(n, A, trim_alpha_deg, trim_de_deg):
-    """SIMD pass: the elevator's trim for each run's alpha_cmd (the trim table, as _torque_pass's)."""
+    """SIMD pass: the elevator's trim for each run's alpha_cmd. The table is an array of its own:
+    loads at fixed addresses of A, against the pass's stores at rows of A, are dependences LLVM
+    cannot measure; from another array, a run-time overlap check of each."""
     y, dy, dy_prev, w, f, f_pending, inp, ap, sv, dos, c, out, dy_now, ada, att, law = _views(A)
     for s in range(n):
         law[L_DE_CMD, s] = elevator_trim(law[L_ALPHA_CMD, s], trim_alpha_deg, trim_de_deg)
@@ -204,13 +214,12 @@ def _update_pass(n, A, first, h):
 
 @exact_kernel
 def _step(n, A, fg_due, pwm_due, first, h, phase, pwm_period, min_pulse, howe, bits, pipeline, fg_s,
-          fg1_x, fg1_y, fg2_x, fg2_p, fg2_y, trim_alpha_deg, trim_de_deg, jet_moments, jet_flow):
+          fg1_x, fg1_y, fg2_x, fg2_p, fg2_y, trim_alpha_deg, trim_de_deg, jet_table):
     """One analog step of every run: run_machine's loop body (machine_kernel.analog_step's parts,
     in its order) as passes over the runs."""
     _attitude_pass(n, A)
     _dos_pass(n, A, fg_due, pwm_due, phase, pwm_period, min_pulse, howe, bits, pipeline, fg_s, fg1_x, fg1_y, fg2_x,
-              fg2_p, fg2_y)
-    _torque_pass(n, A, jet_moments, jet_flow)
+              fg2_p, fg2_y, jet_table)
     _laws_pass(n, A)
     _trim_pass(n, A, trim_alpha_deg, trim_de_deg)
     _controls_pass(n, A)
@@ -343,6 +352,8 @@ def fly_fan_kernel(tick, end_tick, mc, A, X, U, P, DWORK, DAUX, ROWS, LAST, PROF
     next_frame = DOS[D_NEXT_FRAME_TICK, 0]
     next_telemetry = DOS[D_NEXT_TELEMETRY_TICK, 0]
     done = np.zeros(n, dtype=np.int64)
+    jet_table = np.empty((N_JET_MASKS, 4))
+    _fill_jet_table(jet_table, jet_moments, jet_flow)
     for s in range(n):
         end_reason[run[s]] = END_RUNNING
     started = 0
@@ -397,7 +408,7 @@ def fly_fan_kernel(tick, end_tick, mc, A, X, U, P, DWORK, DAUX, ROWS, LAST, PROF
         phase = pwm_phase
         _step(n, A, fg_phase < analog_ticks, phase < analog_ticks, started == 0, h, phase, pwm_period, min_pulse,
               howe, bits, pipeline, fg_ticks / TICKS_PER_S, fg1_x, fg1_y, fg2_x, fg2_p, fg2_y, trim_alpha_deg,
-              trim_de_deg, jet_moments, jet_flow)
+              trim_de_deg, jet_table)
         started = 1
         tick += analog_ticks
         fg_phase += analog_ticks

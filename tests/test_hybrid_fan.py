@@ -155,18 +155,16 @@ def _pass_args(name):
     rng = np.random.default_rng(1)
     A = rng.random(H.N_FLAT)
     trim_alpha, trim_de = np.sort(rng.random(16)), rng.random(16)
-    jet_moments, jet_flow = rng.random((6, 3)), rng.random(6)
-    return {"_attitude_pass": (64, A), "_torque_pass": (64, A, jet_moments, jet_flow), "_laws_pass": (64, A),
+    return {"_attitude_pass": (64, A), "_laws_pass": (64, A),
             "_trim_pass": (64, A, trim_alpha, trim_de), "_controls_pass": (64, A),
             "_update_pass": (64, A, False, 0.001)}[name]
 
 
-@pytest.mark.parametrize("name", ["_attitude_pass", "_torque_pass", "_laws_pass", "_trim_pass", "_controls_pass",
-                                  "_update_pass"])
+@pytest.mark.parametrize("name", ["_attitude_pass", "_laws_pass", "_trim_pass", "_controls_pass", "_update_pass"])
 def test_the_step_passes_compile_to_simd_code(name):
     """The analog step over the runs is SIMD loops, as the 3-DOF fan's passes are
     (tests/digital/test_fan.py): each pass but the scalar one (the function generator's table
-    searches, the jets' duty cycles and bit logic), compiled afresh, holds packed double
+    searches, the jets' duty cycles, bit logic and torque table), compiled afresh, holds packed double
     instructions. (A libm call, a load at a computed index or a view whose strides LLVM cannot
     see in a pass would leave it a scalar loop, with no error: this is what catches it.)"""
     from sim_core import hybrid_fan as H
