@@ -197,3 +197,28 @@ def test_a_hybrid_sweep_flies_in_fans_and_gives_the_rows_run_batch_gives(tmp_pat
             else:
                 scale = 1.0 if key.endswith(("_deg", "_nm")) else 0.0
                 assert abs(value - b[key]) <= 1e-9 * max(abs(value), abs(b[key]), scale), (key, value, b[key])
+
+
+def test_the_select_lookups_of_the_simd_passes_give_the_searches_bits():
+    """fg1_fixed (segments picked by selects) against fg1 (a search), to the bit, on curves of 2
+    to 16 points, at and between the breakpoints, beyond the ends and at NaN; the jets' torque
+    with the mask's bits read in floating point against the jets' sums in jet order."""
+    from sim_core.analog.dynamics import _jet_torque
+    from sim_core.dos.function_generator import fg1, fg1_fixed
+
+    rng = np.random.default_rng(12)
+    for n in (2, 3, 7, 16):
+        xs = np.cumsum(rng.random(n) + 0.1) - 3.0
+        ys = rng.standard_normal(n)
+        mid = 0.5 * (xs[1:] + xs[:-1])
+        for x in np.concatenate([xs, mid, xs + 1e-12, [xs[0] - 1.0, xs[-1] + 1.0, math.nan], rng.uniform(-4, 8, 50)]):
+            a, b = fg1_fixed(x, xs, ys), fg1(x, xs, ys)
+            assert a == b or (math.isnan(a) and math.isnan(b)), (n, x, a, b)
+    moments, flow = rng.standard_normal((6, 3)), rng.random(6)
+    for mask in range(64):
+        want = [0.0, 0.0, 0.0, 0.0]
+        for k in range(6):
+            if mask >> k & 1:
+                want = [want[0] + moments[k, 0], want[1] + moments[k, 1], want[2] + moments[k, 2], want[3] + flow[k]]
+        assert _jet_torque(mask, moments, flow) == tuple(want)
+        assert _jet_torque(float(mask), moments, flow) == tuple(want)
