@@ -20,7 +20,7 @@ loop.
 
 Per analog step, machine_kernel.analog_step's parts as passes over the runs, in its order: the
 attitude, a scalar pass (the function generator's sample and the jets' duty cycles when due,
-the jets on at this step: table searches and bit logic), the jets' torque, the analog rates and
+the jets on at this step and their torque: table searches and bit logic), the analog rates and
 the TRFCS laws, the trim table, the control surfaces, the Adams-Bashforth update; all but the
 scalar one are SIMD loops (tests/test_hybrid_fan.py checks the instructions). The step is
 compiled without fastmath's licences in both places (sim_core.jit.exact_kernel), so a run's
