@@ -20,7 +20,7 @@ from sim_core.analog import params as A
 from sim_core.analog import state as Y
 from sim_core.analog.dynamics import (_jet_torque, analog_attitude, analog_controls_de, analog_derivatives,
                                      analog_rates_jets, elevator_trim)
-from sim_core.analog.trfcs import N_SV, bank_command, pitch_command, schedule_values
+from sim_core.analog.trfcs import N_SV, bank_command, climb_rate_fps, pitch_command, schedule_values, skip_phase_rate
 from sim_core.digital import state as S
 from sim_core.digital.frame import fill_digital_channels
 from sim_core.digital.translational import rk4_step, translational_derivatives
@@ -312,8 +312,10 @@ def step_laws(s, att, jets, torque, y, dy, w, f, inp, ap, sv, c, out):
     (alpha_cmd, mu wanted)."""
     # analog_derivatives without the Euler angles (which only telemetry reads)
     nz_g = analog_rates_jets(y, w, f, inp, ap, jets, torque, c, att, dy, out, s)
-    alpha_cmd, excess = pitch_command(y, w, inp, ap, sv, nz_g, s)
-    return alpha_cmd, bank_command(y, w, inp, ap, sv, excess, s)
+    climb_fps = climb_rate_fps(y, w, s)  # once a step: the three laws read the same value
+    alpha_cmd, excess = pitch_command(y, w, inp, ap, sv, nz_g, climb_fps, s)
+    dy[Y.Y_SKIP_PHASE, s] = skip_phase_rate(y, ap, excess, climb_fps, s)
+    return alpha_cmd, bank_command(y, w, inp, ap, sv, excess, climb_fps, s)
 
 
 @inline_kernel

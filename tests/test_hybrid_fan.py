@@ -12,6 +12,7 @@ arithmetic, not the whole entry, to keep the suite's time.
 
 import copy
 import math
+import re
 
 import numpy as np
 import pytest
@@ -62,10 +63,43 @@ CASES = {
 }
 
 
+# the skip bank's keys, all 0 in the shipped law: the candidate file's skip bank (its climb term
+# and side) with its end as a phase and the down-range bias's cut on, on a fast, steep entry
+SKIP_KEYS = {"skip_bank_end_climb_ft": "50.0", "dr_bias_raise_cut": "1.0"}
+CASES["skip_bank_phase"] = _doc(**{"run.tf_s": 420.0, "initial.flight_path_deg": -1.8,
+                                   "initial.velocity_fps": 24500.0})
+
+
+def _skip_law(folder):
+    """assets/trfcs_skip_bank.toml with SKIP_KEYS set, as a file a scenario names by path."""
+    from sim_core.machine import trfcs_path
+
+    text = trfcs_path("trfcs_skip_bank").read_text()
+    for key, value in SKIP_KEYS.items():
+        text, n = re.subn(rf"(?m)^{key}\s*=\s*[-0-9.e+]+", f"{key} = {value}", text)
+        assert n == 1, key
+    path = folder / "skip_law.toml"
+    path.write_text(text)
+    return str(path)
+
+
 @pytest.fixture(scope="module")
-def fan_ends():
+def fan_ends(tmp_path_factory):
+    CASES["skip_bank_phase"].setdefault("control", {})["trfcs"] = _skip_law(tmp_path_factory.mktemp("law"))
     scenarios = [_scenario(i, d) for i, d in enumerate(CASES.values())]
     return scenarios, fly_hybrid_fan(scenarios)
+
+
+def test_the_skip_bank_case_flies_the_keys_the_shipped_law_leaves_at_0(fan_ends):
+    """The case is not the shipped law again: its machine has the skip bank's keys set (the bit
+    agreement of its flight is test_each_fan_run_equals_the_run_flown_alone's)."""
+    from sim_core.analog import params as A
+
+    scenarios, ends = fan_ends
+    m = prepare_run(scenarios[list(CASES).index("skip_bank_phase")]).machine
+    for index in (A.AP_SKIP_END_CLIMB_FT, A.AP_DR_RAISE_CUT, A.AP_K_MU_SKIP, A.AP_K_MU_SKIP_HDOT, A.AP_SKIP_SINK_FPS,
+                  A.AP_SKIP_SIDE_FT, A.AP_K_ALPHA_HDOT):
+        assert m.ap[index] != 0.0, index
 
 
 @pytest.mark.parametrize("index", range(len(CASES)), ids=list(CASES))

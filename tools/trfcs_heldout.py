@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """Fly the TRFCS's held-out corridor states (issue 11: gamma -1.4..-2.0 deg x V 24,000..24,500 ft/s,
-the fast corner, the nominal with C_L -12 %, the shallow slow state, heading +-5 deg) with a
+the fast corner, the nominal with C_L -12 % and other dispersed vehicles and air, the shallow
+slow state, headings +-5..10 deg alone and with gamma / V off nominal) with a
 control-law file, and print climb after the first pull-out, miss, peaks and alpha's minimum after
 60 s (docs/trfcs_design.md's tables). Two workers. Run from the repository root:
 
@@ -28,11 +29,29 @@ def states():
     out["-1.5/24500"] = {"initial": {"flight_path_deg": -1.5, "velocity_fps": 24500.0}}
     out["nominal"] = {}
     out["nominal CL-12%"] = {"dispersion": {"cl_scale": 0.88}}
+    # dispersed vehicles and air at the corridor Monte Carlo's edges (the down-range loop's table)
+    for label, cl, cd, rho in (("L/D-16%", 0.90, 1.07, 1.05), ("L/D-14%", 0.91, 1.06, 0.97), ("CD+10% rho-15%", 1.0, 1.10, 0.85),
+                               ("L/D+10%", 1.05, 0.955, 0.86), ("L/D+17%", 1.08, 0.92, 0.91), ("L/D+20%", 1.10, 0.92, 1.13)):
+        out[f"nominal {label}"] = {"dispersion": {"cl_scale": cl, "cd_scale": cd, "density_scale": rho}}
     out["shallow slow -1.0/23500"] = {"initial": {"flight_path_deg": -1.0, "velocity_fps": 23500.0}}
     out["-1.0/24000"] = {"initial": {"flight_path_deg": -1.0, "velocity_fps": 24000.0}}
     out["-1.3/23700"] = {"initial": {"flight_path_deg": -1.3, "velocity_fps": 23700.0}}
     out["heading +5"] = {"initial": {"heading_deg": 5.0}}
     out["heading -5"] = {"initial": {"heading_deg": -5.0}}
+    # the lateral guidance's held-out set (docs/trfcs_design.md, "The cross-range law"): headings
+    # about the nominal, alone and with gamma / V inside the corridor
+    for psi in (-10.0, -8.0, 8.0, 10.0):
+        out[f"heading {psi:+.0f}"] = {"initial": {"heading_deg": psi}}
+    for g, v, psi in ((-1.0, 24000.0, 10.0), (-1.45, 23750.0, -8.0), (-1.6, 24250.0, 10.0), (-1.2, 24250.0, -10.0)):
+        out[f"{g}/{v:.0f} {psi:+.0f}"] = {"initial": {"flight_path_deg": g, "velocity_fps": v, "heading_deg": psi}}
+    # fast, steep states between the grid's (no control law was tuned on them; issue 11, s6)
+    for g, v in ((-1.9, 24400.0), (-1.6, 24400.0), (-1.75, 24350.0), (-1.5, 24300.0), (-1.3, 24450.0)):
+        out[f"{g}/{v:.0f}"] = {"initial": {"flight_path_deg": g, "velocity_fps": v}}
+    out["-1.8/24500 heading +8"] = {"initial": {"flight_path_deg": -1.8, "velocity_fps": 24500.0, "heading_deg": 8.0}}
+    out["-1.7/24400 CL-10% rho+15%"] = {"initial": {"flight_path_deg": -1.7, "velocity_fps": 24400.0},
+                                        "dispersion": {"cl_scale": 0.9, "density_scale": 1.15}}
+    out["-1.9/24300 CD+10% rho-15%"] = {"initial": {"flight_path_deg": -1.9, "velocity_fps": 24300.0},
+                                        "dispersion": {"cd_scale": 1.1, "density_scale": 0.85}}
     return out
 
 

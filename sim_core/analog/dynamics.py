@@ -32,7 +32,8 @@ import numpy as np
 from sim_core.analog import params as A
 from sim_core.analog import state as Y
 from sim_core.analog.attitude import aero_angles_trig_of, dcm_elements, euler_from_dcm
-from sim_core.analog.trfcs import N_SV, bank_command, clamp, lateral_commands, pitch_command, schedule_values
+from sim_core.analog.trfcs import (N_SV, bank_command, clamp, climb_rate_fps, lateral_commands, pitch_command,
+                                   schedule_values, skip_phase_rate)
 from sim_core.dos.function_generator import fg1_fixed
 from sim_core.jit import inline_kernel, kernel
 from sim_core.vecmath import vsincos
@@ -271,7 +272,9 @@ def analog_derivatives(y, w, f, inp, ap, sched, trim_alpha_deg, trim_de_deg, jet
     nz_g = analog_rates(y, w, f, inp, ap, jets_mask, jet_moments, jet_flow, c, att, dy, out, s)
     sv = np.empty((N_SV, y.shape[1]))
     schedule_values(w, ap, sched, sv, s)
-    alpha_cmd, excess = pitch_command(y, w, inp, ap, sv, nz_g, s)  # eq. 56
-    mu_wanted = bank_command(y, w, inp, ap, sv, excess, s)  # eq. 59
+    climb_fps = climb_rate_fps(y, w, s)
+    alpha_cmd, excess = pitch_command(y, w, inp, ap, sv, nz_g, climb_fps, s)  # eq. 56
+    mu_wanted = bank_command(y, w, inp, ap, sv, excess, climb_fps, s)  # eq. 59
+    dy[Y.Y_SKIP_PHASE, s] = skip_phase_rate(y, ap, excess, climb_fps, s)
     analog_controls(y, inp, ap, trim_alpha_deg, trim_de_deg, att[2], alpha_cmd, mu_wanted, dy, out, s)
     analog_outputs(c, out, s)

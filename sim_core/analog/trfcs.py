@@ -28,10 +28,20 @@ SV_GLIDE_RATE = 5
 SV_SKIP_LEAD = 6
 SV_SKIP_BANK = 7
 SV_HDOT_SCALE = 8
-N_SV = 9
+SV_CR_GAIN_SCALE = 9
+SV_GUIDANCE_LONG_SCALE = 10
+N_SV = 11
 # a skip bank keeps the side it is on (a reversal would pass wings level, where the lift climbs);
 # from wings level it takes the guidance's (or the pilot's) side
 SKIP_BANK_SIDE_RAD = math.radians(1.0)
+# the skip bank as a phase of the entry (guidance.skip_bank_end_climb_ft > 0): armed from the start,
+# it counts the feet climbed (Y_SKIP_PHASE) and ends, latched, when the heating is back at its
+# reference after that much climb (so the pull-out's noise near hdot = 0 does not end it). The latch
+# drives the state past SKIP_LATCHING_FT (no climb reaches it), where it runs on by itself, to
+# SKIP_ENDED_FT within a fraction of a second
+SKIP_LATCHING_FT = 1.0e6
+SKIP_ENDED_FT = 1.0e7
+SKIP_LATCH_RATE_FT_S = 1.0e8
 
 
 @kernel
@@ -73,17 +83,28 @@ def schedule_values(w, ap, sched, sv, s):
     sv[SV_SKIP_LEAD, s] = fg1(v, sched[0], sched[6])
     sv[SV_SKIP_BANK, s] = fg1(v, sched[0], sched[7])
     sv[SV_HDOT_SCALE, s] = fg1(v, sched[0], sched[8])
+    sv[SV_CR_GAIN_SCALE, s] = fg1(v, sched[0], sched[9])
+    sv[SV_GUIDANCE_LONG_SCALE, s] = fg1(v, sched[0], sched[10])
     sv[SV_GLIDE_RATE, s] = equilibrium_glide_rate_per_s(v, ap[A.AP_LD_REF, s], ap[A.AP_VC_FPS, s], ap[A.AP_G0_FPS2, s])
 
 
 @inline_kernel
-def pitch_command(y, w, inp, ap, sv, nz_g, s):
+def climb_rate_fps(y, w, s):
+    """V sin(gamma), ft/s: the climb rate the pitch law, the skip bank and the skip phase read,
+    computed once per analog step (not libm's sine: the hybrid fan's step is SIMD code, and the
+    three must see the same value)."""
+    return w[Y.W_V_FPS, s] * vsincos(y[Y.Y_GAMMA, s])[0]
+
+
+@inline_kernel
+def pitch_command(y, w, inp, ap, sv, nz_g, climb_fps, s):
     """(alpha_cmd rad, heating above the unbiased reference R/s) of the pitch channel; ``sv`` from
-    ``schedule_values`` for the current words."""
+    ``schedule_values`` for the current words, ``climb_fps`` from ``climb_rate_fps``."""
     # every array is read before the first branch or return: numba then prunes the reference
     # counting of the arguments (two atomic operations per array and call, every analog step)
     alpha_ref, alpha_min, alpha_max = sv[SV_ALPHA_REF, s], sv[SV_ALPHA_MIN, s], sv[SV_ALPHA_MAX, s]
     slow_scale, guidance_scale, glide_rate = sv[SV_SLOW_SCALE, s], sv[SV_GUIDANCE_SCALE, s], sv[SV_GLIDE_RATE, s]
+    long_scale = sv[SV_GUIDANCE_LONG_SCALE, s]
     mode = int(inp[Y.I_CONTROL_MODE, s])
     fixed_alpha, manual_bias = inp[Y.I_FIXED_ALPHA, s], inp[Y.I_TDOT_CMD_R_S, s]
     dr_error = guidance_error(w[Y.W_DR_ERR_FT, s], inp, Y.I_FROZEN_DR_FT, s)
@@ -91,23 +112,35 @@ def pitch_command(y, w, inp, ap, sv, nz_g, s):
     tdot_f, tdot_s, q = y[Y.Y_TDOT_F, s], y[Y.Y_TDOT_S, s], y[Y.Y_Q, s]
     lead_s, tdot_lead, tau_slow = sv[SV_SKIP_LEAD, s], y[Y.Y_TDOT_LEAD, s], ap[A.AP_TAU_TDOT_SLOW_S, s]
     k_dr, bias_max, ts_limit = ap[A.AP_K_DR, s], ap[A.AP_TDOT_BIAS_MAX, s], ap[A.AP_TS_GUIDANCE_LIMIT_R, s]
+    ts_fade, qbar_fade = ap[A.AP_TS_GUIDANCE_FADE_R, s], ap[A.AP_QBAR_GUIDANCE_FADE_PSF, s]
     k_fast, k_slow, k_q = ap[A.AP_K_ALPHA_TDOT, s], ap[A.AP_K_ALPHA_TDOT_SLOW, s], ap[A.AP_K_ALPHA_Q, s]
     qbar_limit, k_qbar = ap[A.AP_QBAR_LIMIT_PSF, s], ap[A.AP_K_QBAR, s]
     nz_limit, k_nz = ap[A.AP_NZ_LIMIT_G, s], ap[A.AP_K_NZ, s]
-    k_hdot, hdot_scale, v, gamma = ap[A.AP_K_ALPHA_HDOT, s], sv[SV_HDOT_SCALE, s], w[Y.W_V_FPS, s], y[Y.Y_GAMMA, s]
+    k_hdot, hdot_scale = ap[A.AP_K_ALPHA_HDOT, s], sv[SV_HDOT_SCALE, s]
+    raise_cut, skip_scale = ap[A.AP_DR_RAISE_CUT, s], sv[SV_SKIP_BANK, s]
     if mode == Y.CONTROL_FIXED:
         return fixed_alpha, 0.0
     tdot_ref = ts * glide_rate
     if mode == Y.CONTROL_AUTO:
-        # the down-range loop is scheduled with V: early, RTG_d(V) is steep in V and the entry's
-        # first pull-out belongs to the temperature-rate loop alone
-        bias = clamp(k_dr * guidance_scale * dr_error, -bias_max, bias_max)
+        # the down-range loop is scheduled with V: the entry's first pull-out belongs to the
+        # temperature-rate loop alone. Its two sides have schedules of their own: short of the
+        # profile (DR_E > 0) the bias lowers alpha toward the best L/D and the vehicle sinks, which
+        # is safe as soon as the pull-out is over; long of it the bias raises alpha, and near
+        # circular speed the extra lift climbs (a skip), so that side comes in later
+        scale = guidance_scale if dr_error >= 0.0 else long_scale
+        # over the skip bank's speed range the long side may also be cut (guidance.dr_bias_raise_cut)
+        bias = clamp(k_dr * scale * dr_error, -bias_max * (1.0 - raise_cut * skip_scale), bias_max)
     else:
         bias = manual_bias
     if bias > 0.0:
         # near the temperature limit the guidance (or the pilot) may slow the heating, not hasten
-        # it: the allowance fades over the 100 R below the limit, so alpha sees no step
-        bias *= clamp((ts_limit - ts) / 100.0, 0.0, 1.0)
+        # it: the allowance fades over the ts_fade R below the limit, so alpha sees no step
+        bias *= clamp((ts_limit - ts) / ts_fade, 0.0, 1.0)
+        # likewise below the dynamic-pressure limiter's onset: a bias that asks for a dive there
+        # only drives the vehicle into the limiter, which then must fight it (the peak qbar
+        # overshoots the limit by what the bias is worth)
+        if qbar_fade > 0.0:
+            bias *= clamp((qbar_limit - qbar) / qbar_fade, 0.0, 1.0)
     # the skip path's lead (scheduled in V: the first pull-out only): the slow filter's rate of
     # change, estimated from a short filter of the same signal, undoes part of its 15 s lag, so
     # alpha comes off the ceiling as the pull-out nears, not after the climb has begun
@@ -117,7 +150,7 @@ def pitch_command(y, w, inp, ap, sv, nz_g, s):
     alpha_cmd = alpha_ref + k_fast * (tdot_f - tdot_s) + k_slow * slow_scale * excess - k_q * q
     # the pull-out's rate term (scheduled in V): the sink rate itself, without the skip path's
     # 15 s lag, so alpha comes down as the fall is arrested, not after the climb has begun
-    alpha_cmd -= k_hdot * hdot_scale * v * vsincos(gamma)[0]  # not libm's: the fan's step is SIMD code
+    alpha_cmd -= k_hdot * hdot_scale * climb_fps
     # authority limiters: more lift (higher alpha) when the dynamic pressure runs over its limit,
     # less when the load factor does; the load limit wins, being applied last
     if qbar > qbar_limit:
@@ -130,21 +163,31 @@ def pitch_command(y, w, inp, ap, sv, nz_g, s):
 
 
 @inline_kernel
-def bank_command(y, w, inp, ap, sv, tdot_cmd_excess, s):
+def bank_command(y, w, inp, ap, sv, tdot_cmd_excess, climb_fps, s):
     """mu_c (rad): f3 keeps the guidance's (or pilot's) bank inside a heating-dependent authority,
     and banks the lift out of the vertical while the heating runs below the reference at high
-    speed (the skip bank)."""
+    speed (the skip bank); ``climb_fps`` from ``climb_rate_fps``."""
     mode = int(inp[Y.I_CONTROL_MODE, s])  # arrays read before the first branch, as in pitch_command
     fixed_bank, bank_trim = inp[Y.I_FIXED_BANK, s], inp[Y.I_BANK_TRIM, s]
     cr_error = guidance_error(w[Y.W_CR_ERR_FT, s], inp, Y.I_FROZEN_CR_FT, s)
     mu_max, k_mu, mu_min_limit, k_cr = ap[A.AP_MU_MAX, s], ap[A.AP_K_MU_TDOT, s], ap[A.AP_MU_MIN_LIMIT, s], ap[A.AP_K_CR, s]
     k_skip, skip_scale, mu_now = ap[A.AP_K_MU_SKIP, s], sv[SV_SKIP_BANK, s], y[Y.Y_MU_CMD, s]
+    cr_scale = sv[SV_CR_GAIN_SCALE, s]
+    skip_ended = y[Y.Y_SKIP_PHASE, s] >= SKIP_LATCHING_FT
+    side_ft, k_skip_hdot = ap[A.AP_SKIP_SIDE_FT, s], ap[A.AP_K_MU_SKIP_HDOT, s]
+    sink_fps = ap[A.AP_SKIP_SINK_FPS, s]
+    heating_past_peak = y[Y.Y_TDOT_LEAD, s] < w[Y.W_TS_R, s] * sv[SV_GLIDE_RATE, s]
     if mode == Y.CONTROL_FIXED:
         return fixed_bank
     limit = mu_max - k_mu * max(0.0, tdot_cmd_excess)
     limit = max(limit, mu_min_limit)
     if mode == Y.CONTROL_AUTO:
-        wanted = k_cr * cr_error
+        # the cross-range gain is scheduled with V (schedule cross_range_gain_scale): a bank costs
+        # the most range near circular speed, where the range flown per unit of ln V is largest,
+        # and over the first pull-out; late in the entry the down-range loop cannot buy the range
+        # back. So the gain is small near circular speed, the turn flown at mid speed, and firm at
+        # low speed, where the last nm must close (docs/trfcs_design.md, "The cross-range law")
+        wanted = k_cr * cr_scale * cr_error
     else:
         wanted = bank_trim
     # the skip bank: near circular speed the centrifugal relief leaves almost no weight for the
@@ -152,11 +195,33 @@ def bank_command(y, w, inp, ap, sv, tdot_cmd_excess, s):
     # below the equilibrium-glide reference). Banking turns part of that lift sideways: the bank's
     # size is at least k_skip s(V) times the heating's deficit, on the side the guidance (or the
     # pilot) asks for, and once banked it keeps that side
-    skip = k_skip * skip_scale * max(0.0, -tdot_cmd_excess)
+    # (optionally also k_skip_hdot per ft/s of climb, counted from a sink of sink_fps: the pull-out's
+    # end read without the heating's lag, so the bank, rate-limited, is in place as the climb begins.
+    # It waits for the heating's peak (the short-filtered trajectory rate below its reference): a
+    # bank before it would deepen the pull-out and raise the peak temperature)
+    climb_term = k_skip_hdot * max(0.0, climb_fps + sink_fps) if heating_past_peak else 0.0
+    skip = 0.0 if skip_ended else skip_scale * (k_skip * max(0.0, -tdot_cmd_excess) + climb_term)
     if skip > abs(wanted):
         side = mu_now if abs(mu_now) > SKIP_BANK_SIDE_RAD else wanted
+        # with a cross-range deadband the skip bank spends no cross range the guidance did not ask
+        # for: beyond it, the side that closes the error (the guidance's, k_cr > 0); within, its side
+        if side_ft > 0.0 and abs(cr_error) > side_ft:
+            side = cr_error
         wanted = skip if side >= 0.0 else -skip
     return clamp(wanted, -limit, limit)
+
+
+@inline_kernel
+def skip_phase_rate(y, ap, tdot_cmd_excess, climb_fps, s):
+    """d/dt of Y_SKIP_PHASE: the climb rate while the vehicle climbs, the latch's rate once it
+    has climbed guidance.skip_bank_end_climb_ft and the heating is back at its reference, nothing
+    after or when that key is 0 (the skip bank's phase, see SKIP_ENDED_FT)."""
+    phase, arm_ft = y[Y.Y_SKIP_PHASE, s], ap[A.AP_SKIP_END_CLIMB_FT, s]
+    if arm_ft <= 0.0 or phase >= SKIP_ENDED_FT:
+        return 0.0
+    if phase >= SKIP_LATCHING_FT or (phase >= arm_ft and tdot_cmd_excess >= 0.0):
+        return SKIP_LATCH_RATE_FT_S
+    return max(0.0, climb_fps)
 
 
 @inline_kernel

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Callable
+from typing import Annotated, Callable
 
 from pydantic import Field, model_validator
 
@@ -28,6 +28,10 @@ def per_nm(value):
 
 def deg_per_nm(value):
     return math.radians(value) / FT_PER_NM
+
+
+def nm(value):
+    return value * FT_PER_NM
 
 
 @dataclass(frozen=True)
@@ -51,7 +55,8 @@ def param(index, convert=None, default=..., **bounds):
 class Schedule(FileModel):
     """alpha reference and limits against relative velocity, with two gain scales (default 1) and
     the skip path's lead over the first pull-out (s, default 0), the skip bank's scale and the
-    pull-out's hdot term's scale (default 0)."""
+    pull-out's hdot term's scale (default 0), the cross-range gain's scale (default 1), and the
+    down-range loop's scale on its long side (default: the guidance scale)."""
 
     v_fps: list[float] = Field(..., min_length=2, max_length=MAX_SCHEDULE_POINTS)
     alpha_ref: list[float] = Field(..., min_length=2, max_length=MAX_SCHEDULE_POINTS)
@@ -62,12 +67,19 @@ class Schedule(FileModel):
     skip_lead_s: list[float] = Field(None, min_length=2, max_length=MAX_SCHEDULE_POINTS)  # default 0: no lead
     skip_bank_scale: list[float] = Field(None, min_length=2, max_length=MAX_SCHEDULE_POINTS)  # default 0: no skip bank
     hdot_gain_scale: list[float] = Field(None, min_length=2, max_length=MAX_SCHEDULE_POINTS)  # default 0: no hdot term
+    # the cross-range gain's scale (guidance.k_cr_deg_per_nm x this), default 1; never negative (a
+    # negative gain banks away from the target)
+    cross_range_gain_scale: list[Annotated[float, Field(ge=0.0)]] = Field(None, min_length=2,
+                                                                         max_length=MAX_SCHEDULE_POINTS)
+    # the down-range loop's scale when the vehicle is long of the profile (DR_E < 0, the bias raises
+    # alpha); default: guidance_gain_scale, which then serves both sides
+    guidance_long_gain_scale: list[float] = Field(None, min_length=2, max_length=MAX_SCHEDULE_POINTS)
 
     @model_validator(mode="after")
     def _one_point_per_velocity(self):
         n = len(self.v_fps)
         for key in ("alpha_ref", "alpha_min", "alpha_max", "slow_gain_scale", "guidance_gain_scale", "skip_lead_s",
-                    "skip_bank_scale", "hdot_gain_scale"):
+                    "skip_bank_scale", "hdot_gain_scale", "cross_range_gain_scale", "guidance_long_gain_scale"):
             values = getattr(self, key)
             if values is not None and len(values) != n:
                 raise ValueError(f"{key} has {len(values)} points, v_fps {n}")
@@ -101,7 +113,15 @@ class Guidance(FileModel):
     k_mu_tdot_deg_per_R_s: float = param(A.AP_K_MU_TDOT, deg)
     mu_min_limit_deg: float = param(A.AP_MU_MIN_LIMIT, deg, ge=0.0, le=180.0)
     k_mu_skip_deg_per_R_s: float = param(A.AP_K_MU_SKIP, deg, default=0.0, ge=0.0)
+    skip_bank_end_climb_ft: float = param(A.AP_SKIP_END_CLIMB_FT, default=0.0, ge=0.0)  # 0: the skip bank never ends
+    dr_bias_raise_cut: float = param(A.AP_DR_RAISE_CUT, default=0.0, ge=0.0, le=1.0)  # 0: the bias both ways
+    k_mu_skip_hdot_deg_per_fps: float = param(A.AP_K_MU_SKIP_HDOT, deg, default=0.0, ge=0.0)
+    skip_bank_sink_fps: float = param(A.AP_SKIP_SINK_FPS, default=0.0, ge=0.0)  # the climb term from this sink rate
+    skip_bank_side_nm: float = param(A.AP_SKIP_SIDE_FT, nm, default=0.0, ge=0.0)  # 0: the skip bank keeps its side
     ts_guidance_limit_R: float = param(A.AP_TS_GUIDANCE_LIMIT_R, gt=0.0)
+    ts_guidance_fade_R: float = param(A.AP_TS_GUIDANCE_FADE_R, default=100.0, gt=0.0)  # the fade's width below it
+    # the same fade below pitch.qbar_limit_psf (0: none)
+    qbar_guidance_fade_psf: float = param(A.AP_QBAR_GUIDANCE_FADE_PSF, default=0.0, ge=0.0)
 
 
 class Lateral(FileModel):
