@@ -115,3 +115,32 @@ def fly_metrics(doc_or_scenario) -> dict:
     out = entry_metrics(result.rows, result.summary)
     out["wall_s"] = time.perf_counter() - wall0
     return out
+
+
+def fly_metrics_many(docs) -> list:
+    """Worker entry: fly_metrics of each scenario document (or validated Scenario), in order. The
+    hybrid runs a hybrid fan can fly (no scripted events: sim_core.hybrid_fan.hybrid_fan_key) fly
+    together in fans, every telemetry row kept for the claims' figures; the others one by one
+    through run_batch. The figures are run_batch's to the bit (the fan's rows are its rows:
+    tests/test_hybrid_fan.py, tests/studies/test_optimize.py). ``wall_s`` of a fan's run is the
+    fan's wall time over its runs."""
+    import time
+
+    from sim_core.dos.modes import END_REASON_NAMES
+    from sim_core.hybrid_fan import fly_hybrid_fan, hybrid_fan_key
+    from sim_core.scenario import scenario_from_dict
+
+    scenarios = [scenario_from_dict(d) if isinstance(d, dict) else d for d in docs]
+    fan = [j for j, sc in enumerate(scenarios) if hybrid_fan_key(sc) is not None]
+    out = [None if j in fan else fly_metrics(sc) for j, sc in enumerate(scenarios)]
+    if fan:
+        wall0 = time.perf_counter()
+        ends = fly_hybrid_fan([scenarios[j] for j in fan], telemetry_every=1, telemetry_runs=range(len(fan)))
+        wall_s = (time.perf_counter() - wall0) / len(fan)
+        for j, end in zip(fan, ends):
+            # what entry_metrics reads of run_batch's summary, from the fan's end
+            summary = {"end_reason": END_REASON_NAMES[end.end_reason], "peaks": end.peaks,
+                       "final": end.final_range_errors_nm}
+            out[j] = entry_metrics(end.telemetry, summary)
+            out[j]["wall_s"] = wall_s
+    return out

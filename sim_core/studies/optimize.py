@@ -33,6 +33,7 @@ from __future__ import annotations
 import copy
 import csv
 import math
+import os
 import re
 import time
 import tomllib
@@ -285,8 +286,9 @@ def load_spec(path_or_name) -> OptimizeSpec:
 
 class CaseExecutor:
     """Flies a list of scenario documents and returns their claims' figures, in order: in a
-    process pool kept for the whole study (default) or on an existing Dask cluster. Swapping
-    the engine (e.g. for the hybrid fan) is a change of ``fly_cases`` alone."""
+    process pool kept for the whole study (default) or on an existing Dask cluster. The cases
+    are split into one chunk per worker, whose hybrid runs fly together in hybrid fans
+    (entry_claims.fly_metrics_many: the same figures as one by one, several times faster)."""
 
     def __init__(self, workers=None, scheduler=None, serial=False):
         self.workers, self.scheduler, self.serial = workers, scheduler, serial
@@ -294,16 +296,18 @@ class CaseExecutor:
 
     def fly_cases(self, docs):
         if self.serial:
-            return [entry_claims.fly_metrics(d) for d in docs]
+            return entry_claims.fly_metrics_many(docs)
         if self.scheduler is not None:
             if self._client is None:
                 Client = self.require_dask().Client
                 self._client = self.scheduler if not isinstance(self.scheduler, str) else Client(self.scheduler)
-            futures = self._client.map(entry_claims.fly_metrics, docs, pure=False)
-            return self._client.gather(futures)
+            chunks = split_cases(docs, sum(self._client.nthreads().values()))
+            futures = self._client.map(entry_claims.fly_metrics_many, chunks, pure=False)
+            return [m for chunk in self._client.gather(futures) for m in chunk]
         if self._pool is None:
             self._pool = ProcessPoolExecutor(max_workers=self.workers)
-        return list(self._pool.map(entry_claims.fly_metrics, docs))
+        chunks = split_cases(docs, self.workers or os.cpu_count())
+        return [m for chunk in self._pool.map(entry_claims.fly_metrics_many, chunks) for m in chunk]
 
     @staticmethod
     def require_dask():
@@ -320,6 +324,19 @@ class CaseExecutor:
             self._pool.shutdown()
         if self._client is not None and isinstance(self.scheduler, str):
             self._client.close()
+
+
+def split_cases(docs, workers):
+    """docs in at most ``workers`` consecutive chunks of sizes differing by at most one: each
+    worker flies one hybrid fan (a fan's cost per run falls with its width)."""
+    k = max(1, min(len(docs), int(workers or 1)))
+    size, extra = divmod(len(docs), k)
+    chunks, start = [], 0
+    for i in range(k):
+        end = start + size + (1 if i < extra else 0)
+        chunks.append(list(docs[start:end]))
+        start = end
+    return [c for c in chunks if c]
 
 
 # ------------------------------------------------------------------------------------------------

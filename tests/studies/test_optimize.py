@@ -152,3 +152,37 @@ def test_same_seed_same_trials_and_a_resumed_study_continues_as_an_uninterrupted
             == [r["peak_Ts_R"] for r in cases if r["trial"] == "baseline"])
     assert run_sim.main(["report", str(a)]) == 0
     assert (a / "convergence.png").stat().st_size > 0 and "best trial" in (a / "report.md").read_text()
+
+
+def test_a_trials_row_flown_through_the_hybrid_fan_equals_its_cases_flown_one_by_one(tmp_path, monkeypatch):
+    """The study flies a candidate's cases together in a hybrid fan (entry_claims.fly_metrics_many);
+    its trial row and case rows are the figures run_batch gives flying each case alone, to the
+    bit (the fan's telemetry rows are run_batch's rows: tests/test_hybrid_fan.py)."""
+    from sim_core import hybrid_fan
+    from sim_core.studies import entry_claims
+
+    fans = []
+    fly = hybrid_fan.fly_hybrid_fan
+    monkeypatch.setattr(hybrid_fan, "fly_hybrid_fan", lambda runs, **kw: fans.append(len(runs)) or fly(runs, **kw))
+    spec_path = tmp_path / "s.toml"
+    spec_path.write_text(_spec_text(_short_base(tmp_path), trials=2))
+    out = tmp_path / "out"
+    assert run_sim.main(["optimize", str(spec_path), "--out", str(out), "--serial", "--no-progress"]) == 0
+    assert fans == [2, 2, 2]  # the baseline and the two trials, each case pair one fan
+    spec = O.load_spec(spec_path)
+    row = _trials(out / "trials.csv")[1]
+    with open(out / "cases.csv", newline="") as fh:
+        case_rows = [r for r in csv.DictReader(fh) if r["trial"] == "1"]
+    law = (out / "candidates" / "trial_0001.toml").resolve()
+    alone = [O.case_values(entry_claims.fly_metrics(d)) for d in O._docs_for(spec, law)]
+    for r, c in zip(case_rows, alone, strict=True):
+        assert {k: r[k] for k in O.CASE_COLUMNS[2:]} == {k: str(c[k]) for k in O.CASE_COLUMNS[2:]}
+    objective, value, constraints, feasible = O.score(spec, alone)
+    assert (row["objective"], row["value"], row["feasible"]) == (str(objective), str(value), str(int(feasible)))
+    assert all(row[k] == str(v) for k, v in constraints.items())
+
+
+def test_the_cases_are_split_into_one_chunk_per_worker():
+    assert O.split_cases(list(range(5)), 2) == [[0, 1, 2], [3, 4]]
+    assert O.split_cases(list(range(2)), 4) == [[0], [1]]
+    assert O.split_cases([], 2) == []
