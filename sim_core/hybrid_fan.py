@@ -44,16 +44,16 @@ from numba.np.arrayobj import make_array, populate_array
 from sim_core import variables as C
 from sim_core.analog import params as A_
 from sim_core.analog import state as Y
-from sim_core.analog.dynamics import _jet_torque, analog_attitude, elevator_trim
+from sim_core.analog.dynamics import analog_attitude, elevator_trim
 from sim_core.analog.trfcs import N_SV
 from sim_core.dos.modes import END_NONFINITE, END_RUNNING, END_TF, MODE_END, MODE_HOLD, MODE_OP
 from sim_core.dos.timing import TICKS_PER_S
 from sim_core.geometry import great_circle_basis
 from sim_core.jit import exact_kernel, exact_pass_kernel, inline_kernel, kernel
-from sim_core.machine_kernel import (D_NEXT_FRAME_TICK, D_NEXT_TELEMETRY_TICK, MC_TELEMETRY_TICKS, N_D,
-                                     D_JETS, ab2_update, end_of_run, fg_sample, frame_transfers, frame_words,
-                                     jet_duties, machine_constants, step_controls, step_end, step_jets, step_laws,
-                                     telemetry_row)
+from sim_core.machine_kernel import (D_JETS, D_NEXT_FRAME_TICK, D_NEXT_TELEMETRY_TICK, MC_TELEMETRY_TICKS, N_D,
+                                     N_JET_MASKS, ab2_update, end_of_run, fg_sample, frame_transfers, frame_words,
+                                     jet_duties, jet_torque_of, jet_torque_table, machine_constants, step_controls,
+                                     step_end, step_jets, step_laws, telemetry_row)
 
 # The analog section's per-run arrays are row blocks of one flat array of LANES columns, each
 # viewed as [quantity, LANES] inside a pass with the width a compile-time constant: rows a fixed
@@ -134,19 +134,6 @@ def _attitude_pass(n, A):
          att[9, s], att[10, s], att[11, s], att[12, s], att[13, s], att[14, s], att[15, s]) = analog_attitude(y, c, s)
 
 
-N_JET_MASKS = 64  # the six jets' on/off masks
-
-
-@inline_kernel
-def _fill_jet_table(table, jet_moments, jet_flow):
-    """_jet_torque of every jet mask, [mask, (mx, my, mz, flow)]: the same sums in the same order
-    as the one-run machine makes them at each step, so the same bits (sums only: no rounding
-    that fastmath could change)."""
-    for mask in range(N_JET_MASKS):
-        table[mask, 0], table[mask, 1], table[mask, 2], table[mask, 3] = _jet_torque(float(mask), jet_moments,
-                                                                                     jet_flow)
-
-
 @exact_pass_kernel
 def _dos_pass(n, A, fg_due, pwm_due, phase, pwm_period, min_pulse, howe, bits, pipeline, fg_s,
               fg1_x, fg1_y, fg2_x, fg2_p, fg2_y, jet_table):
@@ -162,9 +149,7 @@ def _dos_pass(n, A, fg_due, pwm_due, phase, pwm_period, min_pulse, howe, bits, p
         if pwm_due:
             jet_duties(y, w, out, ap, dos, s)
         step_jets(s, phase, pwm_period, min_pulse, y, inp, dos)
-        mask = int(dos[D_JETS, s])
-        law[L_MX, s], law[L_MY, s] = jet_table[mask, 0], jet_table[mask, 1]
-        law[L_MZ, s], law[L_FLOW, s] = jet_table[mask, 2], jet_table[mask, 3]
+        law[L_MX, s], law[L_MY, s], law[L_MZ, s], law[L_FLOW, s] = jet_torque_of(dos[D_JETS, s], jet_table)
 
 
 @exact_pass_kernel
@@ -352,8 +337,7 @@ def fly_fan_kernel(tick, end_tick, mc, A, X, U, P, DWORK, DAUX, ROWS, LAST, PROF
     next_frame = DOS[D_NEXT_FRAME_TICK, 0]
     next_telemetry = DOS[D_NEXT_TELEMETRY_TICK, 0]
     done = np.zeros(n, dtype=np.int64)
-    jet_table = np.empty((N_JET_MASKS, 4))
-    _fill_jet_table(jet_table, jet_moments, jet_flow)
+    jet_table = jet_torque_table(jet_moments, jet_flow)
     for s in range(n):
         end_reason[run[s]] = END_RUNNING
     started = 0

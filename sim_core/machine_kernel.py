@@ -19,7 +19,7 @@ from sim_core import variables as C
 from sim_core.analog import params as A
 from sim_core.analog import state as Y
 from sim_core.analog.dynamics import (_jet_torque, analog_attitude, analog_controls_de, analog_derivatives,
-                                     analog_rates_jets, elevator_trim)
+                                     analog_rates_jets, elevator_trim_searched)
 from sim_core.analog.trfcs import N_SV, bank_command, climb_rate_fps, pitch_command, schedule_values, skip_phase_rate
 from sim_core.digital import state as S
 from sim_core.digital.frame import fill_digital_channels
@@ -297,6 +297,28 @@ def fg_sample(s, alpha, y, w, f, f_pending, dos, howe, bits, pipeline, fg_s, fg1
             f[i, s] = quantize(f[i, s], FS_COEFF, bits)
 
 
+N_JET_MASKS = 64  # the six jets' on/off masks
+
+
+@inline_kernel
+def jet_torque_table(jet_moments, jet_flow):
+    """_jet_torque of every jet mask, [mask, (mx, my, mz, flow)], made once a call: a step then
+    reads the jets' torque at its mask (jet_torque_of) instead of summing six jets, in the
+    one-run machine and the hybrid fan alike (sums only: the same bits wherever it is made)."""
+    table = np.empty((N_JET_MASKS, 4))
+    for mask in range(N_JET_MASKS):
+        table[mask, 0], table[mask, 1], table[mask, 2], table[mask, 3] = _jet_torque(float(mask), jet_moments,
+                                                                                     jet_flow)
+    return table
+
+
+@inline_kernel
+def jet_torque_of(jets_mask, jet_table):
+    """(mx, my, mz, flow) of the jets on in jets_mask (dos[D_JETS], a float) from jet_torque_table."""
+    mask = int(jets_mask)
+    return jet_table[mask, 0], jet_table[mask, 1], jet_table[mask, 2], jet_table[mask, 3]
+
+
 @inline_kernel
 def step_jets(s, phase, pwm_period, min_pulse, y, inp, dos):
     """The jets on at this point of the PWM period, for run s's analog step (into dos)."""
@@ -329,14 +351,15 @@ def step_controls(s, mu, alpha_cmd, mu_wanted, de_cmd, y, dy, inp, ap, out, dos)
 
 
 @inline_kernel
-def step_rates(s, att, y, dy, w, f, inp, ap, sv, trim_alpha_deg, trim_de_deg, jet_moments, jet_flow, c, out, dos):
+def step_rates(s, att, y, dy, w, f, inp, ap, sv, trim_alpha_deg, trim_de_deg, jet_table, c, out, dos):
     """dy/dt of run s at the attitude att with the jets of step_jets: the analog's rates, the
-    TRFCS, the actuators (step_laws, then step_controls)."""
+    TRFCS, the actuators (step_laws, then step_controls). The one-run machine's scalar forms of
+    the fan's select lookups, the same bits: the trim by search; the jets' torque from the table
+    the fan reads too (jet_torque_table)."""
     jets = dos[D_JETS, s]
-    alpha_cmd, mu_wanted = step_laws(s, att, jets, _jet_torque(jets, jet_moments, jet_flow), y, dy, w, f, inp, ap, sv,
-                                     c, out)
-    step_controls(s, att[2], alpha_cmd, mu_wanted, elevator_trim(alpha_cmd, trim_alpha_deg, trim_de_deg), y, dy, inp,
-                  ap, out, dos)
+    alpha_cmd, mu_wanted = step_laws(s, att, jets, jet_torque_of(jets, jet_table), y, dy, w, f, inp, ap, sv, c, out)
+    step_controls(s, att[2], alpha_cmd, mu_wanted, elevator_trim_searched(alpha_cmd, trim_alpha_deg, trim_de_deg), y,
+                  dy, inp, ap, out, dos)
 
 
 @inline_kernel
@@ -364,13 +387,13 @@ def step_end(s, y):
 
 @inline_kernel
 def analog_step(s, att, first, h, phase, pwm_period, min_pulse, y, dy, dy_prev, w, f, inp, ap, sv,
-                trim_alpha_deg, trim_de_deg, jet_moments, jet_flow, c, out, dos):
+                trim_alpha_deg, trim_de_deg, jet_table, c, out, dos):
     """One analog step of run s at the attitude att (analog_attitude): the jets on at this point
     of the PWM period, the analog's rates, the TRFCS, the actuators, and the second-order
     Adams-Bashforth step. The parts are the hybrid fan's passes over its runs (sim_core.hybrid_fan),
     in this order; compiled without fastmath (jit.exact_kernel), they give the same bits there."""
     step_jets(s, phase, pwm_period, min_pulse, y, inp, dos)
-    step_rates(s, att, y, dy, w, f, inp, ap, sv, trim_alpha_deg, trim_de_deg, jet_moments, jet_flow, c, out, dos)
+    step_rates(s, att, y, dy, w, f, inp, ap, sv, trim_alpha_deg, trim_de_deg, jet_table, c, out, dos)
     for i in range(Y.N_Y):
         ab2_update(i, s, first, h, y, dy, dy_prev)
     step_end(s, y)
@@ -409,6 +432,7 @@ def run_machine(tick, end_tick, mc, x, u, p, dwork, daux, atm_h0_ft, atm_dh_ft, 
     c2, out2 = c.reshape((3, 3, 1)), out.reshape((Y.N_OUT, 1))
     dy_now = np.empty((Y.N_Y, 1))  # scratch for the telemetry instant's outputs (allocated once a call)
     sv = np.empty((N_SV, 1))  # the pitch law's velocity schedules: they change only with the words
+    jet_table = jet_torque_table(jet_moments, jet_flow)
     schedule_values(w2, ap2, sched, sv, 0)
     fg_phase = tick % fg_ticks  # tick % fg_ticks and tick % pwm_ticks, kept as counters
     pwm_phase = tick % pwm_ticks
@@ -449,7 +473,7 @@ def run_machine(tick, end_tick, mc, x, u, p, dwork, daux, atm_h0_ft, atm_dh_ft, 
         if phase < analog_ticks:
             jet_duties(y2, w2, out2, ap2, dos2, 0)
         analog_step(0, att, started == 0, h, phase, pwm_period, min_pulse, y2, dy2, dy_prev2, w2, f2, inp2, ap2, sv,
-                    trim_alpha_deg, trim_de_deg, jet_moments, jet_flow, c2, out2, dos2)
+                    trim_alpha_deg, trim_de_deg, jet_table, c2, out2, dos2)
         started = 1
         tick += analog_ticks
         fg_phase += analog_ticks

@@ -34,7 +34,7 @@ from sim_core.analog import state as Y
 from sim_core.analog.attitude import aero_angles_trig_of, dcm_elements, euler_from_dcm
 from sim_core.analog.trfcs import (N_SV, bank_command, clamp, climb_rate_fps, lateral_commands, pitch_command,
                                    schedule_values, skip_phase_rate)
-from sim_core.dos.function_generator import fg1_fixed
+from sim_core.dos.function_generator import fg1, fg1_fixed
 from sim_core.jit import inline_kernel, kernel
 from sim_core.vecmath import vsincos
 
@@ -211,8 +211,16 @@ def analog_rates_jets(y, w, f, inp, ap, jets_mask, torque, c, att, dy, out, s):
 
 @inline_kernel
 def elevator_trim(alpha_cmd, trim_alpha_deg, trim_de_deg):
-    """delta_E = f1(alpha_cmd): the trim table (rad)."""
+    """delta_E = f1(alpha_cmd): the trim table (rad), its segment picked by selects (the hybrid
+    fan's SIMD trim pass)."""
     return math.radians(fg1_fixed(math.degrees(alpha_cmd), trim_alpha_deg, trim_de_deg))
+
+
+@inline_kernel
+def elevator_trim_searched(alpha_cmd, trim_alpha_deg, trim_de_deg):
+    """elevator_trim's bits through fg1's search (cheaper in a scalar loop: the one-run machine;
+    tests/test_hybrid_fan.py checks fg1 against fg1_fixed, and the flights against the fan)."""
+    return math.radians(fg1(math.degrees(alpha_cmd), trim_alpha_deg, trim_de_deg))
 
 
 @inline_kernel
