@@ -18,8 +18,8 @@ import numpy as np
 from sim_core import variables as C
 from sim_core.analog import params as A
 from sim_core.analog import state as Y
-from sim_core.analog.dynamics import (_jet_torque, analog_attitude, analog_controls_de, analog_derivatives,
-                                     analog_rates_jets, elevator_trim_searched)
+from sim_core.analog.dynamics import (ATT_SIN_GAMMA, _jet_torque, analog_attitude, analog_controls_de,
+                                     analog_derivatives, analog_rates_jets, elevator_trim_searched)
 from sim_core.analog.trfcs import N_SV, bank_command, climb_rate_fps, pitch_command, schedule_values, skip_phase_rate
 from sim_core.digital import state as S
 from sim_core.digital.frame import fill_digital_channels
@@ -334,7 +334,7 @@ def step_laws(s, att, jets, torque, y, dy, w, f, inp, ap, sv, c, out):
     (alpha_cmd, mu wanted)."""
     # analog_derivatives without the Euler angles (which only telemetry reads)
     nz_g = analog_rates_jets(y, w, f, inp, ap, jets, torque, c, att, dy, out, s)
-    climb_fps = climb_rate_fps(y, w, s)  # once a step: the three laws read the same value
+    climb_fps = climb_rate_fps(w, att[ATT_SIN_GAMMA], s)  # once a step: the three laws read one value
     alpha_cmd, excess = pitch_command(y, w, inp, ap, sv, nz_g, climb_fps, s)
     dy[Y.Y_SKIP_PHASE, s] = skip_phase_rate(y, ap, excess, climb_fps, s)
     return alpha_cmd, bank_command(y, w, inp, ap, sv, excess, climb_fps, s)

@@ -67,6 +67,9 @@ def _jet_torque(jets_mask, jet_moments, jet_flow):
     return mx, my, mz, flow
 
 
+ATT_SIN_GAMMA = 11  # analog_attitude's tuple: sin(gamma), which the laws' climb rate reads too
+
+
 @inline_kernel
 def analog_attitude(y, c, s):
     """c (body -> NED) from the quaternion, and (alpha, beta, mu, u, v, w, cos alpha, sin alpha,
@@ -280,7 +283,7 @@ def analog_derivatives(y, w, f, inp, ap, sched, trim_alpha_deg, trim_de_deg, jet
     nz_g = analog_rates(y, w, f, inp, ap, jets_mask, jet_moments, jet_flow, c, att, dy, out, s)
     sv = np.empty((N_SV, y.shape[1]))
     schedule_values(w, ap, sched, sv, s)
-    climb_fps = climb_rate_fps(y, w, s)
+    climb_fps = climb_rate_fps(w, att[ATT_SIN_GAMMA], s)
     alpha_cmd, excess = pitch_command(y, w, inp, ap, sv, nz_g, climb_fps, s)  # eq. 56
     mu_wanted = bank_command(y, w, inp, ap, sv, excess, climb_fps, s)  # eq. 59
     dy[Y.Y_SKIP_PHASE, s] = skip_phase_rate(y, ap, excess, climb_fps, s)

@@ -15,7 +15,6 @@ from sim_core.analog import params as A
 from sim_core.analog import state as Y
 from sim_core.dos.function_generator import fg1
 from sim_core.jit import inline_kernel, kernel
-from sim_core.vecmath import vsincos
 
 
 # schedule values of the pitch law (sv), evaluated once per digital frame
@@ -89,11 +88,11 @@ def schedule_values(w, ap, sched, sv, s):
 
 
 @inline_kernel
-def climb_rate_fps(y, w, s):
+def climb_rate_fps(w, sin_gamma, s):
     """V sin(gamma), ft/s: the climb rate the pitch law, the skip bank and the skip phase read,
-    computed once per analog step (not libm's sine: the hybrid fan's step is SIMD code, and the
-    three must see the same value)."""
-    return w[Y.W_V_FPS, s] * vsincos(y[Y.Y_GAMMA, s])[0]
+    computed once per analog step from the attitude's sin(gamma) (analog_attitude's, vecmath's
+    sine: the hybrid fan's step is SIMD code, and the three laws must see the same value)."""
+    return w[Y.W_V_FPS, s] * sin_gamma
 
 
 @inline_kernel

@@ -49,7 +49,7 @@ def _arrays(cr_nm, scale, failure=0):
 
 def _bank_deg(cr_nm, scale, excess_R_s=0.0, failure=0):
     y, w, inp, ap, sv = _arrays(cr_nm, scale, failure)
-    return math.degrees(T.bank_command(y, w, inp, ap, sv, excess_R_s, T.climb_rate_fps(y, w, 0), 0))
+    return math.degrees(T.bank_command(y, w, inp, ap, sv, excess_R_s, T.climb_rate_fps(w, math.sin(y[Y.Y_GAMMA, 0]), 0), 0))
 
 
 def test_the_guidance_bank_is_the_scheduled_gain_times_the_cross_range_error():

@@ -40,33 +40,33 @@ def _arrays(phase_ft, gamma_deg, arm_ft):
 def test_the_phase_counts_the_climb_until_the_heating_is_back():
     y, w, ap, _, _ = _arrays(0.0, 0.5, 50.0)
     # climbing, heating below its reference: the rate is the climb rate V sin(gamma)
-    assert math.isclose(T.skip_phase_rate(y, ap, -0.2, T.climb_rate_fps(y, w, 0), 0), V_FPS * math.sin(math.radians(0.5)))
+    assert math.isclose(T.skip_phase_rate(y, ap, -0.2, T.climb_rate_fps(w, math.sin(y[Y.Y_GAMMA, 0]), 0), 0), V_FPS * math.sin(math.radians(0.5)))
     # sinking before the arming climb: nothing (the pull-out's noise near hdot = 0)
     y, w, ap, _, _ = _arrays(20.0, -0.5, 50.0)
-    assert T.skip_phase_rate(y, ap, 0.3, T.climb_rate_fps(y, w, 0), 0) == 0.0
+    assert T.skip_phase_rate(y, ap, 0.3, T.climb_rate_fps(w, math.sin(y[Y.Y_GAMMA, 0]), 0), 0) == 0.0
     # armed and the heating back at its reference: the latch's rate, which then runs on by itself
     y, w, ap, _, _ = _arrays(60.0, -0.5, 50.0)
-    assert T.skip_phase_rate(y, ap, 0.0, T.climb_rate_fps(y, w, 0), 0) == T.SKIP_LATCH_RATE_FT_S
+    assert T.skip_phase_rate(y, ap, 0.0, T.climb_rate_fps(w, math.sin(y[Y.Y_GAMMA, 0]), 0), 0) == T.SKIP_LATCH_RATE_FT_S
     y, w, ap, _, _ = _arrays(2.0 * T.SKIP_LATCHING_FT, -0.5, 50.0)
-    assert T.skip_phase_rate(y, ap, -1.0, T.climb_rate_fps(y, w, 0), 0) == T.SKIP_LATCH_RATE_FT_S
+    assert T.skip_phase_rate(y, ap, -1.0, T.climb_rate_fps(w, math.sin(y[Y.Y_GAMMA, 0]), 0), 0) == T.SKIP_LATCH_RATE_FT_S
     # ended: nothing, whatever the climb or the heating
     y, w, ap, _, _ = _arrays(T.SKIP_ENDED_FT, 2.0, 50.0)
-    assert T.skip_phase_rate(y, ap, -1.0, T.climb_rate_fps(y, w, 0), 0) == 0.0
+    assert T.skip_phase_rate(y, ap, -1.0, T.climb_rate_fps(w, math.sin(y[Y.Y_GAMMA, 0]), 0), 0) == 0.0
 
 
 def test_an_end_climb_of_zero_keeps_the_standing_skip_bank():
     # the shipped file's 0: the state never moves, so replay and the fan see the old law
     y, w, ap, _, _ = _arrays(0.0, 1.0, 0.0)
-    assert T.skip_phase_rate(y, ap, -1.0, T.climb_rate_fps(y, w, 0), 0) == 0.0
+    assert T.skip_phase_rate(y, ap, -1.0, T.climb_rate_fps(w, math.sin(y[Y.Y_GAMMA, 0]), 0), 0) == 0.0
 
 
 def test_the_skip_bank_is_off_once_the_phase_has_latched():
     deficit_R_s = 0.3  # heating below its reference: the skip bank asks for 30 deg
     y, w, ap, inp, sv = _arrays(100.0, 0.5, 50.0)
-    assert math.isclose(math.degrees(T.bank_command(y, w, inp, ap, sv, -deficit_R_s, T.climb_rate_fps(y, w, 0), 0)),
+    assert math.isclose(math.degrees(T.bank_command(y, w, inp, ap, sv, -deficit_R_s, T.climb_rate_fps(w, math.sin(y[Y.Y_GAMMA, 0]), 0), 0)),
                         K_SKIP_DEG_PER_R_S * deficit_R_s)
     y, w, ap, inp, sv = _arrays(T.SKIP_LATCHING_FT, 0.5, 50.0)
-    assert T.bank_command(y, w, inp, ap, sv, -deficit_R_s, T.climb_rate_fps(y, w, 0), 0) == 0.0  # the guidance's bank (no error)
+    assert T.bank_command(y, w, inp, ap, sv, -deficit_R_s, T.climb_rate_fps(w, math.sin(y[Y.Y_GAMMA, 0]), 0), 0) == 0.0  # the guidance's bank (no error)
 
 
 def _pitch_arrays(dr_error_ft, raise_cut):
@@ -90,14 +90,14 @@ def test_the_down_range_bias_may_be_kept_from_raising_alpha_over_the_skip_banks_
     # not at all with the cut at 1 (sv skip-bank scale 1); a short one lowers it either way
     def alpha_deg(dr_error_ft, cut):
         y, w, inp, ap, sv = _pitch_arrays(dr_error_ft, cut)
-        return math.degrees(T.pitch_command(y, w, inp, ap, sv, 1.0, T.climb_rate_fps(y, w, 0), 0)[0])
+        return math.degrees(T.pitch_command(y, w, inp, ap, sv, 1.0, T.climb_rate_fps(w, math.sin(y[Y.Y_GAMMA, 0]), 0), 0)[0])
     assert math.isclose(alpha_deg(-1.0e4, 0.0), 50.0)
     assert math.isclose(alpha_deg(-1.0e4, 1.0), 40.0)
     assert math.isclose(alpha_deg(1.0e4, 1.0), 30.0) and math.isclose(alpha_deg(1.0e4, 0.0), 30.0)
 
 
 def _bank_deg(y, w, inp, ap, sv, deficit_R_s):
-    return math.degrees(T.bank_command(y, w, inp, ap, sv, -deficit_R_s, T.climb_rate_fps(y, w, 0), 0))
+    return math.degrees(T.bank_command(y, w, inp, ap, sv, -deficit_R_s, T.climb_rate_fps(w, math.sin(y[Y.Y_GAMMA, 0]), 0), 0))
 
 
 def test_the_skip_bank_takes_the_side_that_closes_a_cross_range_error_beyond_its_deadband():
