@@ -7,11 +7,16 @@ within about 2 ulp of libm over the ranges the flight kernels use (tests/test_ve
 measures it). They are for the loops over many runs (sim_core.digital.fan, sim_core.hybrid_fan) and for
 the analog step those loops share with the one-run machine (sim_core.analog.attitude: vatan2,
 vasin, vsincos), which must do the same arithmetic as the fan; the other scalar kernels keep libm.
+Their polynomials are Horner steps through ``fma`` (one rounding, the hardware's fused
+multiply-add): the analog step is compiled without fastmath's "contract" so that the fan and the
+one-run machine round alike, and the written-out fusions give its speed back (benchmarks/README.md).
 """
 
 import math
 
+from llvmlite import ir
 from numba import types
+from numba.core import cgutils
 from numba.extending import intrinsic
 
 from sim_core.jit import inline_kernel
@@ -31,6 +36,22 @@ def _i64_as_f64(typingctx, i):
     def codegen(context, builder, signature, args):
         return builder.bitcast(args[0], context.get_value_type(types.float64))
     return types.float64(types.int64), codegen
+
+
+@intrinsic
+def fma(typingctx, a, b, c):
+    """a * b + c rounded once (llvm.fma: the hardware's fused multiply-add), the same bits in a
+    scalar loop and a SIMD lane whatever the fastmath flags: where LLVM's own fusing ("contract")
+    depends on the shape of the code around it."""
+    if not all(isinstance(x, types.Float) for x in (a, b, c)):
+        return None
+
+    def codegen(context, builder, signature, args):
+        args = [context.cast(builder, v, t, types.float64) for v, t in zip(args, signature.args)]
+        d = ir.DoubleType()
+        fn = cgutils.get_or_insert_function(builder.module, ir.FunctionType(d, [d, d, d]), "llvm.fma.f64")
+        return builder.call(fn, args)
+    return types.float64(a, b, c), codegen
 
 
 _LN2_HI = 6.93147180369123816490e-01  # ln 2 split so that k * _LN2_HI is exact for |k| < 2^20
@@ -76,6 +97,7 @@ _PIO2_3 = 2.02226624879595063154e-21
 _TWO_OVER_PI = 0.6366197723675814
 
 
+
 @inline_kernel
 def vsincos(x):
     """(sin x, cos x) for |x| below 1e5 rad (Cody-Waite reduction to |r| <= pi/4)."""
@@ -83,12 +105,27 @@ def vsincos(x):
     r = ((x - k * _PIO2_1) - k * _PIO2_2) - k * _PIO2_3
     r2 = r * r
     # Taylor to r^17 and r^18: the first terms left out are below 1e-17 at |r| = pi/4
-    s = r * (1.0 + r2 * (-1.0 / 6.0 + r2 * (1.0 / 120.0 + r2 * (-1.0 / 5040.0 + r2 * (1.0 / 362880.0 + r2 * (
-        -1.0 / 39916800.0 + r2 * (1.0 / 6227020800.0 + r2 * (-1.0 / 1307674368000.0 + r2 * (
-            1.0 / 355687428096000.0)))))))))
-    c = 1.0 + r2 * (-0.5 + r2 * (1.0 / 24.0 + r2 * (-1.0 / 720.0 + r2 * (1.0 / 40320.0 + r2 * (
-        -1.0 / 3628800.0 + r2 * (1.0 / 479001600.0 + r2 * (-1.0 / 87178291200.0 + r2 * (
-            1.0 / 20922789888000.0 + r2 * (-1.0 / 6402373705728000.0)))))))))
+    p = 1.0 / 355687428096000.0
+    p = fma(p, r2, -1.0 / 1307674368000.0)
+    p = fma(p, r2, 1.0 / 6227020800.0)
+    p = fma(p, r2, -1.0 / 39916800.0)
+    p = fma(p, r2, 1.0 / 362880.0)
+    p = fma(p, r2, -1.0 / 5040.0)
+    p = fma(p, r2, 1.0 / 120.0)
+    p = fma(p, r2, -1.0 / 6.0)
+    p = fma(p, r2, 1.0)
+    s = r * p
+    p = -1.0 / 6402373705728000.0
+    p = fma(p, r2, 1.0 / 20922789888000.0)
+    p = fma(p, r2, -1.0 / 87178291200.0)
+    p = fma(p, r2, 1.0 / 479001600.0)
+    p = fma(p, r2, -1.0 / 3628800.0)
+    p = fma(p, r2, 1.0 / 40320.0)
+    p = fma(p, r2, -1.0 / 720.0)
+    p = fma(p, r2, 1.0 / 24.0)
+    p = fma(p, r2, -0.5)
+    p = fma(p, r2, 1.0)
+    c = p
     # the quadrant k mod 4, kept in floating point: integer selects stopped LLVM vectorizing
     q = k - 4.0 * math.floor(k * 0.25)
     odd = q == 1.0 or q == 3.0
@@ -124,8 +161,8 @@ def vatan2(y, x):
     reduce = t > 0.66
     z = (t - 1.0) / (t + 1.0) if reduce else t
     z2 = z * z
-    p = (((_ATAN_P[0] * z2 + _ATAN_P[1]) * z2 + _ATAN_P[2]) * z2 + _ATAN_P[3]) * z2 + _ATAN_P[4]
-    q = ((((z2 + _ATAN_Q[0]) * z2 + _ATAN_Q[1]) * z2 + _ATAN_Q[2]) * z2 + _ATAN_Q[3]) * z2 + _ATAN_Q[4]
+    p = fma(fma(fma(fma(_ATAN_P[0], z2, _ATAN_P[1]), z2, _ATAN_P[2]), z2, _ATAN_P[3]), z2, _ATAN_P[4])
+    q = fma(fma(fma(fma(z2 + _ATAN_Q[0], z2, _ATAN_Q[1]), z2, _ATAN_Q[2]), z2, _ATAN_Q[3]), z2, _ATAN_Q[4])
     a = z + z * (z2 * p / q)
     a = (_PIO4 + (a + 0.5 * _MOREBITS)) if reduce else a  # atan t in [0, pi/4]
     a = ((_PIO2 - a) + _MOREBITS) if ay > ax else a
