@@ -12,7 +12,6 @@ arithmetic, not the whole entry, to keep the suite's time.
 
 import copy
 import math
-import re
 
 import numpy as np
 import pytest
@@ -63,43 +62,32 @@ CASES = {
 }
 
 
-# the skip bank's keys, all 0 in the shipped law: the candidate file's skip bank (its climb term
-# and side) with its end as a phase and the down-range bias's cut on, on a fast, steep entry
-SKIP_KEYS = {"skip_bank_end_climb_ft": "50.0", "dr_bias_raise_cut": "1.0"}
-CASES["skip_bank_phase"] = _doc(**{"run.tf_s": 420.0, "initial.flight_path_deg": -1.8,
-                                   "initial.velocity_fps": 24500.0})
-
-
-def _skip_law(folder):
-    """assets/trfcs_skip_bank.toml with SKIP_KEYS set, as a file a scenario names by path."""
-    from sim_core.machine import trfcs_path
-
-    text = trfcs_path("trfcs_skip_bank").read_text()
-    for key, value in SKIP_KEYS.items():
-        text, n = re.subn(rf"(?m)^{key}\s*=\s*[-0-9.e+]+", f"{key} = {value}", text)
-        assert n == 1, key
-    path = folder / "skip_law.toml"
-    path.write_text(text)
-    return str(path)
+# the skip bank's keys, all 0 in the shipped law: the candidate file's skip bank (its deficit bank,
+# climb term and side) on a fast, steep entry. The shipped law's range bank (its load-factor limit
+# included) flies in every other case, to the end of the entry in the whole-entry test
+CASES["skip_bank"] = _doc(**{"run.tf_s": 420.0, "initial.flight_path_deg": -1.8, "initial.velocity_fps": 24500.0,
+                             "control.trfcs": "trfcs_skip_bank"})
 
 
 @pytest.fixture(scope="module")
-def fan_ends(tmp_path_factory):
-    CASES["skip_bank_phase"].setdefault("control", {})["trfcs"] = _skip_law(tmp_path_factory.mktemp("law"))
+def fan_ends():
     scenarios = [_scenario(i, d) for i, d in enumerate(CASES.values())]
     return scenarios, fly_hybrid_fan(scenarios)
 
 
-def test_the_skip_bank_case_flies_the_keys_the_shipped_law_leaves_at_0(fan_ends):
-    """The case is not the shipped law again: its machine has the skip bank's keys set (the bit
-    agreement of its flight is test_each_fan_run_equals_the_run_flown_alone's)."""
+def test_the_cases_fly_the_laws_keys_the_shipped_law_leaves_at_0_and_its_range_bank(fan_ends):
+    """The cases are not one law again: the skip-bank case's machine has the skip bank's keys set,
+    the nominal's the range bank's (the bit agreement of their flights is
+    test_each_fan_run_equals_the_run_flown_alone's)."""
     from sim_core.analog import params as A
 
     scenarios, ends = fan_ends
-    m = prepare_run(scenarios[list(CASES).index("skip_bank_phase")]).machine
-    for index in (A.AP_SKIP_END_CLIMB_FT, A.AP_DR_RAISE_CUT, A.AP_K_MU_SKIP, A.AP_K_MU_SKIP_HDOT, A.AP_SKIP_SINK_FPS,
-                  A.AP_SKIP_SIDE_FT, A.AP_K_ALPHA_HDOT):
-        assert m.ap[index] != 0.0, index
+    skip = prepare_run(scenarios[list(CASES).index("skip_bank")]).machine
+    for index in (A.AP_K_MU_SKIP, A.AP_K_MU_SKIP_HDOT, A.AP_SKIP_SINK_FPS, A.AP_SKIP_SIDE_FT, A.AP_K_ALPHA_HDOT):
+        assert skip.ap[index] != 0.0, index
+    nominal = prepare_run(scenarios[list(CASES).index("nominal")]).machine
+    for index in (A.AP_K_MU_RANGE, A.AP_K_MU_RANGE_I, A.AP_RANGE_BANK_MAX, A.AP_RANGE_BANK_NZ_G):
+        assert nominal.ap[index] != 0.0, index
 
 
 @pytest.mark.parametrize("index", range(len(CASES)), ids=list(CASES))

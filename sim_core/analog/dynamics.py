@@ -33,7 +33,7 @@ from sim_core.analog import params as A
 from sim_core.analog import state as Y
 from sim_core.analog.attitude import aero_angles_trig_of, dcm_elements, euler_from_dcm
 from sim_core.analog.trfcs import (N_SV, bank_command, clamp, climb_rate_fps, lateral_commands, pitch_command,
-                                   schedule_values, skip_phase_rate)
+                                   range_bank_integral_rate, schedule_values)
 from sim_core.dos.function_generator import fg1, fg1_fixed
 from sim_core.jit import inline_kernel, kernel
 from sim_core.vecmath import vsincos
@@ -286,6 +286,6 @@ def analog_derivatives(y, w, f, inp, ap, sched, trim_alpha_deg, trim_de_deg, jet
     climb_fps = climb_rate_fps(w, att[ATT_SIN_GAMMA], s)
     alpha_cmd, excess = pitch_command(y, w, inp, ap, sv, nz_g, climb_fps, s)  # eq. 56
     mu_wanted = bank_command(y, w, inp, ap, sv, excess, climb_fps, s)  # eq. 59
-    dy[Y.Y_SKIP_PHASE, s] = skip_phase_rate(y, ap, excess, climb_fps, s)
+    dy[Y.Y_RANGE_BANK_I, s] = range_bank_integral_rate(y, w, inp, ap, sv, s)
     analog_controls(y, inp, ap, trim_alpha_deg, trim_de_deg, att[2], alpha_cmd, mu_wanted, dy, out, s)
     analog_outputs(c, out, s)
