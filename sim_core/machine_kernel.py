@@ -18,8 +18,10 @@ import numpy as np
 from sim_core import variables as C
 from sim_core.analog import params as A
 from sim_core.analog import state as Y
-from sim_core.analog.dynamics import analog_attitude, analog_controls, analog_derivatives, analog_rates
-from sim_core.analog.trfcs import N_SV, bank_command, pitch_command, schedule_values, range_bank_integral_rate
+from sim_core.analog.dynamics import (ATT_SIN_GAMMA, _jet_torque, analog_attitude, analog_controls_de,
+                                     analog_derivatives, analog_rates_jets, elevator_trim_searched)
+from sim_core.analog.trfcs import (N_SV, bank_command, climb_rate_fps, pitch_command, range_bank_integral_rate,
+                                   schedule_values)
 from sim_core.digital import state as S
 from sim_core.digital.frame import fill_digital_channels
 from sim_core.digital.translational import rk4_step, translational_derivatives
@@ -28,7 +30,7 @@ from sim_core.dos.modes import END_BUFFER_FULL, END_GROUND, END_NONFINITE, END_R
 from sim_core.dos.reaction_jets import jets_for_commands, pwm_command, pwm_duty
 from sim_core.dos.timing import TICKS_PER_S
 from sim_core.dos.transfers import quantize
-from sim_core.jit import inline_kernel, kernel
+from sim_core.jit import exact_kernel, inline_kernel, kernel
 from sim_core.units import DEG_PER_RAD, FT_PER_NM
 from sim_core.vehicle import FG1_CL_BETA, FG1_CL_DA, FG1_CN_BETA, FG1_CN_DA, FG2_CD, FG2_CL, FG2_CM, FG2_CY_BETA
 
@@ -296,39 +298,121 @@ def fg_sample(s, alpha, y, w, f, f_pending, dos, howe, bits, pipeline, fg_s, fg1
             f[i, s] = quantize(f[i, s], FS_COEFF, bits)
 
 
+N_JET_MASKS = 64  # the six jets' on/off masks
+
+
 @inline_kernel
-def analog_step(s, att, first, h, phase, pwm_period, min_pulse, y, dy, dy_prev, w, f, inp, ap, sv,
-                trim_alpha_deg, trim_de_deg, jet_moments, jet_flow, c, out, dos):
-    """One analog step of run s at the attitude att (analog_attitude): the jets on at this point
-    of the PWM period, the analog's rates, the TRFCS, the actuators, and the second-order
-    Adams-Bashforth step (Euler on the first step, ``first``: the history is empty)."""
-    jets = _jet_mask(y[Y.Y_PROPELLANT, s], dos[D_DUTY_PITCH, s], dos[D_DUTY_ROLL, s], dos[D_DUTY_YAW, s], phase,
-                     pwm_period, min_pulse, int(inp[Y.I_JET_STUCK_ON, s]), int(inp[Y.I_JET_FAILED_OFF, s]))
-    dos[D_JETS, s] = jets
+def jet_torque_table(jet_moments, jet_flow):
+    """_jet_torque of every jet mask, [mask, (mx, my, mz, flow)], made once a call: a step then
+    reads the jets' torque at its mask (jet_torque_of) instead of summing six jets, in the
+    one-run machine and the hybrid fan alike (sums only: the same bits wherever it is made)."""
+    table = np.empty((N_JET_MASKS, 4))
+    for mask in range(N_JET_MASKS):
+        table[mask, 0], table[mask, 1], table[mask, 2], table[mask, 3] = _jet_torque(float(mask), jet_moments,
+                                                                                     jet_flow)
+    return table
+
+
+@inline_kernel
+def jet_torque_of(jets_mask, jet_table):
+    """(mx, my, mz, flow) of the jets on in jets_mask (dos[D_JETS], a float) from jet_torque_table."""
+    mask = int(jets_mask)
+    return jet_table[mask, 0], jet_table[mask, 1], jet_table[mask, 2], jet_table[mask, 3]
+
+
+@inline_kernel
+def step_jets(s, phase, pwm_period, min_pulse, y, inp, dos):
+    """The jets on at this point of the PWM period, for run s's analog step (into dos)."""
+    dos[D_JETS, s] = _jet_mask(y[Y.Y_PROPELLANT, s], dos[D_DUTY_PITCH, s], dos[D_DUTY_ROLL, s], dos[D_DUTY_YAW, s],
+                               phase, pwm_period, min_pulse, int(inp[Y.I_JET_STUCK_ON, s]),
+                               int(inp[Y.I_JET_FAILED_OFF, s]))
+
+
+@inline_kernel
+def step_laws(s, att, jets, torque, y, dy, w, f, inp, ap, sv, c, out):
+    """The analog's rates of run s at the attitude att (analog_attitude) with the jets on (the
+    mask ``jets``) and their torque (_jet_torque's tuple), then the TRFCS's commands: returns
+    (alpha_cmd, mu wanted)."""
     # analog_derivatives without the Euler angles (which only telemetry reads)
-    nz_g = analog_rates(y, w, f, inp, ap, jets, jet_moments, jet_flow, c, att, dy, out, s)
-    alpha_cmd, excess = pitch_command(y, w, inp, ap, sv, nz_g, s)
-    mu_wanted = bank_command(y, w, inp, ap, sv, excess, s)
+    nz_g = analog_rates_jets(y, w, f, inp, ap, jets, torque, c, att, dy, out, s)
+    climb_fps = climb_rate_fps(w, att[ATT_SIN_GAMMA], s)  # once a step: both laws read one value
+    alpha_cmd, excess = pitch_command(y, w, inp, ap, sv, nz_g, climb_fps, s)
     dy[Y.Y_RANGE_BANK_I, s] = range_bank_integral_rate(y, w, inp, ap, sv, s)
-    analog_controls(y, inp, ap, trim_alpha_deg, trim_de_deg, att[2], alpha_cmd, mu_wanted, dy, out, s)
+    return alpha_cmd, bank_command(y, w, inp, ap, sv, excess, climb_fps, s)
+
+
+@inline_kernel
+def step_controls(s, mu, alpha_cmd, mu_wanted, de_cmd, y, dy, inp, ap, out, dos):
+    """The control surfaces of run s for the TRFCS's commands and the trim table's de_cmd; the
+    attitude's rates kept for Howe's compensation."""
+    analog_controls_de(y, inp, ap, de_cmd, mu, alpha_cmd, mu_wanted, dy, out, s)
     dos[D_LAST_ALPHA_DOT, s] = out[Y.O_ALPHA_DOT, s]
     dos[D_LAST_BETA_DOT, s] = out[Y.O_BETA_DOT, s]
     dos[D_LAST_MU_DOT, s] = out[Y.O_MU_DOT, s]
-    if first:
-        for i in range(Y.N_Y):
-            dy_prev[i, s] = dy[i, s]
+
+
+@inline_kernel
+def step_rates(s, att, y, dy, w, f, inp, ap, sv, trim_alpha_deg, trim_de_deg, jet_table, c, out, dos):
+    """dy/dt of run s at the attitude att with the jets of step_jets: the analog's rates, the
+    TRFCS, the actuators (step_laws, then step_controls). The one-run machine's scalar forms of
+    the fan's select lookups, the same bits: the trim by search; the jets' torque from the table
+    the fan reads too (jet_torque_table)."""
+    jets = dos[D_JETS, s]
+    alpha_cmd, mu_wanted = step_laws(s, att, jets, jet_torque_of(jets, jet_table), y, dy, w, f, inp, ap, sv, c, out)
+    step_controls(s, att[2], alpha_cmd, mu_wanted, elevator_trim_searched(alpha_cmd, trim_alpha_deg, trim_de_deg), y,
+                  dy, inp, ap, out, dos)
+
+
+@inline_kernel
+def ab2_update(i, s, first, h, y, dy, dy_prev):
+    """The second-order Adams-Bashforth step of state i of run s (Euler on the first step,
+    ``first``: the history is empty)."""
+    d = dy[i, s]
+    previous = d if first else dy_prev[i, s]
+    y[i, s] += h * (1.5 * d - 0.5 * previous)
+    dy_prev[i, s] = d
+
+
+@inline_kernel
+def step_end(s, y):
+    """After the step: the quaternion back to unit length, the propellant not below zero."""
+    q0, q1, q2, q3 = y[Y.Y_Q0, s], y[Y.Y_Q1, s], y[Y.Y_Q2, s], y[Y.Y_Q3, s]
+    inv_norm = 1.0 / math.sqrt(q0 * q0 + q1 * q1 + q2 * q2 + q3 * q3)
+    y[Y.Y_Q0, s] = q0 * inv_norm
+    y[Y.Y_Q1, s] = q1 * inv_norm
+    y[Y.Y_Q2, s] = q2 * inv_norm
+    y[Y.Y_Q3, s] = q3 * inv_norm
+    propellant = y[Y.Y_PROPELLANT, s]
+    y[Y.Y_PROPELLANT, s] = 0.0 if propellant < 0.0 else propellant
+
+
+@inline_kernel
+def analog_step(s, att, first, h, phase, pwm_period, min_pulse, y, dy, dy_prev, w, f, inp, ap, sv,
+                trim_alpha_deg, trim_de_deg, jet_table, c, out, dos):
+    """One analog step of run s at the attitude att (analog_attitude): the jets on at this point
+    of the PWM period, the analog's rates, the TRFCS, the actuators, and the second-order
+    Adams-Bashforth step. The parts are the hybrid fan's passes over its runs (sim_core.hybrid_fan),
+    in this order; compiled without fastmath (jit.exact_kernel), they give the same bits there."""
+    step_jets(s, phase, pwm_period, min_pulse, y, inp, dos)
+    step_rates(s, att, y, dy, w, f, inp, ap, sv, trim_alpha_deg, trim_de_deg, jet_table, c, out, dos)
     for i in range(Y.N_Y):
-        step = 1.5 * dy[i, s] - 0.5 * dy_prev[i, s]
-        y[i, s] += h * step
-        dy_prev[i, s] = dy[i, s]
-    inv_norm = 1.0 / math.sqrt(y[Y.Y_Q0, s] ** 2 + y[Y.Y_Q1, s] ** 2 + y[Y.Y_Q2, s] ** 2 + y[Y.Y_Q3, s] ** 2)
-    for i in range(Y.Y_Q0, Y.Y_Q3 + 1):
-        y[i, s] *= inv_norm
-    if y[Y.Y_PROPELLANT, s] < 0.0:
-        y[Y.Y_PROPELLANT, s] = 0.0
+        ab2_update(i, s, first, h, y, dy, dy_prev)
+    step_end(s, y)
 
 
-@kernel
+@inline_kernel
+def machine_constants(mc):
+    """The machine configuration vector unpacked: (analog_ticks, frame_ticks, fg_ticks,
+    telemetry_ticks, pwm_ticks, bits, howe, pipeline, h, pwm_period, min_pulse, stop_altitude_ft,
+    stop_velocity_fps), as run_machine and the hybrid fan read it."""
+    analog_ticks = int(mc[MC_ANALOG_TICKS])
+    return (analog_ticks, int(mc[MC_FRAME_TICKS]), int(mc[MC_FG_TICKS]), int(mc[MC_TELEMETRY_TICKS]),
+            int(mc[MC_PWM_TICKS]), int(mc[MC_BITS]), mc[MC_HOWE] != 0.0, mc[MC_PIPELINE] != 0.0,
+            analog_ticks / TICKS_PER_S, mc[MC_PWM_TICKS], mc[MC_MIN_PULSE_TICKS], mc[MC_STOP_ALTITUDE_FT],
+            mc[MC_STOP_VELOCITY_FPS])
+
+
+@exact_kernel
 def run_machine(tick, end_tick, mc, x, u, p, dwork, daux, atm_h0_ft, atm_dh_ft, atm_columns,
                 fg1_x, fg1_y, fg2_x, fg2_p, fg2_y, profile_v_fps, profile_rtg_ft, profile_crtg_ft,
                 y, dy, dy_prev, w, f, f_pending, inp, ap, sched, trim_alpha_deg, trim_de_deg,
@@ -340,17 +424,8 @@ def run_machine(tick, end_tick, mc, x, u, p, dwork, daux, atm_h0_ft, atm_dh_ft, 
     frame_transfers, fg_sample, jet_duties, analog_step), which take the analog section's arrays
     as [quantity, run] and a run's column: here one run, column 0 of 2-D views of the machine's
     vectors; sim_core.hybrid_fan flies many runs through the same functions."""
-    analog_ticks = int(mc[MC_ANALOG_TICKS])
-    frame_ticks = int(mc[MC_FRAME_TICKS])
-    fg_ticks = int(mc[MC_FG_TICKS])
-    telemetry_ticks = int(mc[MC_TELEMETRY_TICKS])
-    pwm_ticks = int(mc[MC_PWM_TICKS])
-    bits = int(mc[MC_BITS])
-    howe = mc[MC_HOWE] != 0.0
-    pipeline = mc[MC_PIPELINE] != 0.0
-    h = analog_ticks / TICKS_PER_S
-    pwm_period = mc[MC_PWM_TICKS]
-    min_pulse = mc[MC_MIN_PULSE_TICKS]
+    (analog_ticks, frame_ticks, fg_ticks, telemetry_ticks, pwm_ticks, bits, howe, pipeline, h, pwm_period, min_pulse,
+     stop_h, stop_v) = machine_constants(mc)
     # one run as column 0 of [quantity, run] views (no copies: writes go to the machine's vectors)
     y2, dy2, dy_prev2 = y.reshape((Y.N_Y, 1)), dy.reshape((Y.N_Y, 1)), dy_prev.reshape((Y.N_Y, 1))
     w2, f2, f_pending2 = w.reshape((Y.N_WORDS, 1)), f.reshape((Y.N_FG, 1)), f_pending.reshape((Y.N_FG, 1))
@@ -358,6 +433,7 @@ def run_machine(tick, end_tick, mc, x, u, p, dwork, daux, atm_h0_ft, atm_dh_ft, 
     c2, out2 = c.reshape((3, 3, 1)), out.reshape((Y.N_OUT, 1))
     dy_now = np.empty((Y.N_Y, 1))  # scratch for the telemetry instant's outputs (allocated once a call)
     sv = np.empty((N_SV, 1))  # the pitch law's velocity schedules: they change only with the words
+    jet_table = jet_torque_table(jet_moments, jet_flow)
     schedule_values(w2, ap2, sched, sv, 0)
     fg_phase = tick % fg_ticks  # tick % fg_ticks and tick % pwm_ticks, kept as counters
     pwm_phase = tick % pwm_ticks
@@ -382,7 +458,7 @@ def run_machine(tick, end_tick, mc, x, u, p, dwork, daux, atm_h0_ft, atm_dh_ft, 
                 for i in range(row.shape[0]):
                     rows[n, i] = row[i]
                 n += 1
-                reason = end_of_run(row, started, mc[MC_STOP_ALTITUDE_FT], mc[MC_STOP_VELOCITY_FPS])
+                reason = end_of_run(row, started, stop_h, stop_v)
                 if reason != END_RUNNING:
                     break
                 reason = END_TF
@@ -398,7 +474,7 @@ def run_machine(tick, end_tick, mc, x, u, p, dwork, daux, atm_h0_ft, atm_dh_ft, 
         if phase < analog_ticks:
             jet_duties(y2, w2, out2, ap2, dos2, 0)
         analog_step(0, att, started == 0, h, phase, pwm_period, min_pulse, y2, dy2, dy_prev2, w2, f2, inp2, ap2, sv,
-                    trim_alpha_deg, trim_de_deg, jet_moments, jet_flow, c2, out2, dos2)
+                    trim_alpha_deg, trim_de_deg, jet_table, c2, out2, dos2)
         started = 1
         tick += analog_ticks
         fg_phase += analog_ticks

@@ -62,10 +62,32 @@ CASES = {
 }
 
 
+# the skip bank's keys, all 0 in the shipped law: the candidate file's skip bank (its deficit bank,
+# climb term and side) on a fast, steep entry. The shipped law's range bank (its load-factor limit
+# included) flies in every other case, to the end of the entry in the whole-entry test
+CASES["skip_bank"] = _doc(**{"run.tf_s": 420.0, "initial.flight_path_deg": -1.8, "initial.velocity_fps": 24500.0,
+                             "control.trfcs": "trfcs_skip_bank"})
+
+
 @pytest.fixture(scope="module")
 def fan_ends():
     scenarios = [_scenario(i, d) for i, d in enumerate(CASES.values())]
     return scenarios, fly_hybrid_fan(scenarios)
+
+
+def test_the_cases_fly_the_laws_keys_the_shipped_law_leaves_at_0_and_its_range_bank(fan_ends):
+    """The cases are not one law again: the skip-bank case's machine has the skip bank's keys set,
+    the nominal's the range bank's (the bit agreement of their flights is
+    test_each_fan_run_equals_the_run_flown_alone's)."""
+    from sim_core.analog import params as A
+
+    scenarios, ends = fan_ends
+    skip = prepare_run(scenarios[list(CASES).index("skip_bank")]).machine
+    for index in (A.AP_K_MU_SKIP, A.AP_K_MU_SKIP_HDOT, A.AP_SKIP_SINK_FPS, A.AP_SKIP_SIDE_FT, A.AP_K_ALPHA_HDOT):
+        assert skip.ap[index] != 0.0, index
+    nominal = prepare_run(scenarios[list(CASES).index("nominal")]).machine
+    for index in (A.AP_K_MU_RANGE, A.AP_K_MU_RANGE_I, A.AP_RANGE_BANK_MAX, A.AP_RANGE_BANK_NZ_G):
+        assert nominal.ap[index] != 0.0, index
 
 
 @pytest.mark.parametrize("index", range(len(CASES)), ids=list(CASES))
@@ -149,21 +171,27 @@ def _packed(asm):
     return len(re.findall(r"\bv?(?:mul|add|sub|div|sqrt|fmadd\d*)pd\b", asm))
 
 
-@pytest.mark.xfail(strict=True, reason="not yet vectorized: the step's function-generator sample and jet duties "
-                   "(table searches, libm's cos and sin) sit in the loop, as in run_machine, which the fan must "
-                   "equal to the bit; see the report of issue 12")
-def test_the_step_pass_compiles_to_simd_code():
-    """The analog step over the runs is meant to be a SIMD loop, as the 3-DOF fan's passes are
-    (tests/digital/test_fan.py): compiled afresh it would hold packed double instructions."""
+def _pass_args(name):
     from sim_core import hybrid_fan as H
-    from sim_core.vehicle import load_vehicle
 
-    veh = load_vehicle("trfcs_glider")
-    A = np.random.default_rng(1).random(H.N_FLAT)
-    A[H.T_TRIM_ALPHA:H.T_TRIM_ALPHA + 16] = np.sort(A[H.T_TRIM_ALPHA:H.T_TRIM_ALPHA + 16])
-    asm = _fresh_asm(H._step_pass, 64, A, False, False, False, 0.001, 3.0, 100.0, 5.0, False, 0, False, 0.004,
-                     veh.fg1_x, veh.fg1_y, veh.fg2_x, veh.fg2_p, veh.fg2_y, 16)
-    assert _packed(asm) >= 8
+    rng = np.random.default_rng(1)
+    A = rng.random(H.N_FLAT)
+    trim_alpha, trim_de = np.sort(rng.random(16)), rng.random(16)
+    return {"_attitude_pass": (64, A), "_laws_pass": (64, A),
+            "_trim_pass": (64, A, trim_alpha, trim_de), "_controls_pass": (64, A),
+            "_update_pass": (64, A, False, 0.001)}[name]
+
+
+@pytest.mark.parametrize("name", ["_attitude_pass", "_laws_pass", "_trim_pass", "_controls_pass", "_update_pass"])
+def test_the_step_passes_compile_to_simd_code(name):
+    """The analog step over the runs is SIMD loops, as the 3-DOF fan's passes are
+    (tests/digital/test_fan.py): each pass but the scalar one (the function generator's table
+    searches, the jets' duty cycles, bit logic and torque table), compiled afresh, holds packed double
+    instructions. (A libm call, a load at a computed index or a view whose strides LLVM cannot
+    see in a pass would leave it a scalar loop, with no error: this is what catches it.)"""
+    from sim_core import hybrid_fan as H
+
+    assert _packed(_fresh_asm(getattr(H, name), *_pass_args(name))) >= 8
 
 
 def test_a_hybrid_sweep_flies_in_fans_and_gives_the_rows_run_batch_gives(tmp_path):
@@ -191,3 +219,28 @@ def test_a_hybrid_sweep_flies_in_fans_and_gives_the_rows_run_batch_gives(tmp_pat
             else:
                 scale = 1.0 if key.endswith(("_deg", "_nm")) else 0.0
                 assert abs(value - b[key]) <= 1e-9 * max(abs(value), abs(b[key]), scale), (key, value, b[key])
+
+
+def test_the_select_lookups_of_the_simd_passes_give_the_searches_bits():
+    """fg1_fixed (segments picked by selects) against fg1 (a search), to the bit, on curves of 2
+    to 16 points, at and between the breakpoints, beyond the ends and at NaN; the jets' torque
+    with the mask's bits read in floating point against the jets' sums in jet order."""
+    from sim_core.analog.dynamics import _jet_torque
+    from sim_core.dos.function_generator import fg1, fg1_fixed
+
+    rng = np.random.default_rng(12)
+    for n in (2, 3, 7, 16):
+        xs = np.cumsum(rng.random(n) + 0.1) - 3.0
+        ys = rng.standard_normal(n)
+        mid = 0.5 * (xs[1:] + xs[:-1])
+        for x in np.concatenate([xs, mid, xs + 1e-12, [xs[0] - 1.0, xs[-1] + 1.0, math.nan], rng.uniform(-4, 8, 50)]):
+            a, b = fg1_fixed(x, xs, ys), fg1(x, xs, ys)
+            assert a == b or (math.isnan(a) and math.isnan(b)), (n, x, a, b)
+    moments, flow = rng.standard_normal((6, 3)), rng.random(6)
+    for mask in range(64):
+        want = [0.0, 0.0, 0.0, 0.0]
+        for k in range(6):
+            if mask >> k & 1:
+                want = [want[0] + moments[k, 0], want[1] + moments[k, 1], want[2] + moments[k, 2], want[3] + flow[k]]
+        assert _jet_torque(mask, moments, flow) == tuple(want)
+        assert _jet_torque(float(mask), moments, flow) == tuple(want)

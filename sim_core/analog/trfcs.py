@@ -102,9 +102,17 @@ def schedule_values(w, ap, sched, sv, s):
 
 
 @inline_kernel
-def pitch_command(y, w, inp, ap, sv, nz_g, s):
+def climb_rate_fps(w, sin_gamma, s):
+    """V sin(gamma), ft/s: the climb rate the pitch law and the skip bank read, computed once per
+    analog step from the attitude's sin(gamma) (analog_attitude's, vecmath's sine: the hybrid
+    fan's step is SIMD code, and both laws must see the same value)."""
+    return w[Y.W_V_FPS, s] * sin_gamma
+
+
+@inline_kernel
+def pitch_command(y, w, inp, ap, sv, nz_g, climb_fps, s):
     """(alpha_cmd rad, heating above the unbiased reference R/s) of the pitch channel; ``sv`` from
-    ``schedule_values`` for the current words."""
+    ``schedule_values`` for the current words, ``climb_fps`` from ``climb_rate_fps``."""
     # every array is read before the first branch or return: numba then prunes the reference
     # counting of the arguments (two atomic operations per array and call, every analog step)
     alpha_ref, alpha_min, alpha_max = sv[SV_ALPHA_REF, s], sv[SV_ALPHA_MIN, s], sv[SV_ALPHA_MAX, s]
@@ -121,7 +129,7 @@ def pitch_command(y, w, inp, ap, sv, nz_g, s):
     k_fast, k_slow, k_q = ap[A.AP_K_ALPHA_TDOT, s], ap[A.AP_K_ALPHA_TDOT_SLOW, s], ap[A.AP_K_ALPHA_Q, s]
     qbar_limit, k_qbar = ap[A.AP_QBAR_LIMIT_PSF, s], ap[A.AP_K_QBAR, s]
     nz_limit, k_nz = ap[A.AP_NZ_LIMIT_G, s], ap[A.AP_K_NZ, s]
-    k_hdot, hdot_scale, v, gamma = ap[A.AP_K_ALPHA_HDOT, s], sv[SV_HDOT_SCALE, s], w[Y.W_V_FPS, s], y[Y.Y_GAMMA, s]
+    k_hdot, hdot_scale = ap[A.AP_K_ALPHA_HDOT, s], sv[SV_HDOT_SCALE, s]
     if mode == Y.CONTROL_FIXED:
         return fixed_alpha, 0.0
     tdot_ref = ts * glide_rate
@@ -156,7 +164,7 @@ def pitch_command(y, w, inp, ap, sv, nz_g, s):
     alpha_cmd = alpha_ref + k_fast * (tdot_f - tdot_s) + k_slow * slow_scale * excess - k_q * q
     # the pull-out's rate term (scheduled in V): the sink rate itself, without the skip path's
     # 15 s lag, so alpha comes down as the fall is arrested, not after the climb has begun
-    alpha_cmd -= k_hdot * hdot_scale * v * math.sin(gamma)
+    alpha_cmd -= k_hdot * hdot_scale * climb_fps
     # authority limiters: more lift (higher alpha) when the dynamic pressure runs over its limit,
     # less when the load factor does; the load limit wins, being applied last
     if qbar > qbar_limit:
@@ -169,17 +177,17 @@ def pitch_command(y, w, inp, ap, sv, nz_g, s):
 
 
 @inline_kernel
-def bank_command(y, w, inp, ap, sv, tdot_cmd_excess, s):
+def bank_command(y, w, inp, ap, sv, tdot_cmd_excess, climb_fps, s):
     """mu_c (rad): f3 keeps the guidance's (or pilot's) bank inside a heating-dependent authority,
     and banks the lift out of the vertical while the heating runs below the reference at high
-    speed (the skip bank)."""
+    speed (the skip bank); ``climb_fps`` from ``climb_rate_fps``."""
     mode = int(inp[Y.I_CONTROL_MODE, s])  # arrays read before the first branch, as in pitch_command
     fixed_bank, bank_trim = inp[Y.I_FIXED_BANK, s], inp[Y.I_BANK_TRIM, s]
     cr_error = guidance_error(w[Y.W_CR_ERR_FT, s], inp, Y.I_FROZEN_CR_FT, s)
     mu_max, k_mu, mu_min_limit, k_cr = ap[A.AP_MU_MAX, s], ap[A.AP_K_MU_TDOT, s], ap[A.AP_MU_MIN_LIMIT, s], ap[A.AP_K_CR, s]
     k_skip, skip_scale, mu_now = ap[A.AP_K_MU_SKIP, s], sv[SV_SKIP_BANK, s], y[Y.Y_MU_CMD, s]
     cr_scale = sv[SV_CR_GAIN_SCALE, s]
-    side_ft, k_skip_hdot, climb_fps = ap[A.AP_SKIP_SIDE_FT, s], ap[A.AP_K_MU_SKIP_HDOT, s], w[Y.W_V_FPS, s] * math.sin(y[Y.Y_GAMMA, s])
+    side_ft, k_skip_hdot = ap[A.AP_SKIP_SIDE_FT, s], ap[A.AP_K_MU_SKIP_HDOT, s]
     sink_fps = ap[A.AP_SKIP_SINK_FPS, s]
     dr_error = guidance_error(w[Y.W_DR_ERR_FT, s], inp, Y.I_FROZEN_DR_FT, s)
     k_range, range_scale, deadband_ft = ap[A.AP_K_MU_RANGE, s], sv[SV_RANGE_BANK_SCALE, s], sv[SV_RANGE_BANK_DEADBAND_FT, s]
@@ -268,7 +276,7 @@ def range_bank_integral_rate(y, w, inp, ap, sv, s):
     return rate
 
 
-@kernel
+@inline_kernel
 def lateral_commands(y, mu, mu_c, ap, s):
     """Eqs. 57-58 with the actuators' present positions closing the aileron-rudder cross-feeds."""
     delta_a = ap[A.AP_K1, s] * (mu - mu_c) + ap[A.AP_K2, s] * y[Y.Y_P, s] + ap[A.AP_K3, s] * y[Y.Y_DR, s]

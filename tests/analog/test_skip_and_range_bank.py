@@ -35,7 +35,7 @@ def _arrays(gamma_deg=0.0):
 
 
 def _bank_deg(y, w, inp, ap, sv, deficit_R_s):
-    return math.degrees(T.bank_command(y, w, inp, ap, sv, -deficit_R_s, 0))
+    return math.degrees(T.bank_command(y, w, inp, ap, sv, -deficit_R_s, T.climb_rate_fps(w, math.sin(y[Y.Y_GAMMA, 0]), 0), 0))
 
 
 def test_the_skip_bank_takes_the_side_that_closes_a_cross_range_error_beyond_its_deadband():
@@ -94,7 +94,7 @@ def _range_arrays(dr_error_nm, cr_error_nm=0.0, mu_now_deg=0.0, integral_deg=0.0
 
 def _range_bank_deg(**kw):
     y, w, ap, inp, sv = _range_arrays(**kw)
-    return math.degrees(T.bank_command(y, w, inp, ap, sv, 0.0, 0))
+    return math.degrees(T.bank_command(y, w, inp, ap, sv, 0.0, T.climb_rate_fps(w, math.sin(y[Y.Y_GAMMA, 0]), 0), 0))
 
 
 def test_a_long_vehicle_banks_in_proportion_to_its_error_and_its_integral():
@@ -146,7 +146,7 @@ def test_the_range_bank_and_its_integral_stop_at_the_range_banks_own_limit():
     def bank(dr_error_nm, integral_deg):
         y, w, ap, inp, sv = _range_arrays(dr_error_nm=dr_error_nm, integral_deg=integral_deg)
         sv[T.SV_RANGE_BANK_MAX, 0] = math.radians(40.0)
-        return math.degrees(T.bank_command(y, w, inp, ap, sv, 0.0, 0))
+        return math.degrees(T.bank_command(y, w, inp, ap, sv, 0.0, T.climb_rate_fps(w, math.sin(y[Y.Y_GAMMA, 0]), 0), 0))
     assert math.isclose(bank(-10.0, 0.0), 30.0, rel_tol=1e-12)
     assert math.isclose(bank(-20.0, 0.0), 40.0, rel_tol=1e-12)
     assert math.isclose(bank(0.0, 55.0), 40.0, rel_tol=1e-12)  # an integral past the limit counts as the limit
