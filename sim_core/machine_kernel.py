@@ -18,7 +18,7 @@ import numpy as np
 from sim_core import variables as C
 from sim_core.analog import params as A
 from sim_core.analog import state as Y
-from sim_core.analog.dynamics import (ATT_SIN_GAMMA, _jet_torque, analog_attitude, analog_controls_de,
+from sim_core.analog.dynamics import (ATT_SIN_GAMMA, jet_torque, analog_attitude, analog_controls_de,
                                      analog_derivatives, analog_rates_jets, elevator_trim_searched)
 from sim_core.analog.trfcs import (N_SV, bank_command, climb_rate_fps, pitch_command, range_bank_integral_rate,
                                    schedule_values)
@@ -303,12 +303,12 @@ N_JET_MASKS = 64  # the six jets' on/off masks
 
 @inline_kernel
 def jet_torque_table(jet_moments, jet_flow):
-    """_jet_torque of every jet mask, [mask, (mx, my, mz, flow)], made once a call: a step then
+    """jet_torque of every jet mask, [mask, (mx, my, mz, flow)], made once a call: a step then
     reads the jets' torque at its mask (jet_torque_of) instead of summing six jets, in the
     one-run machine and the hybrid fan alike (sums only: the same bits wherever it is made)."""
     table = np.empty((N_JET_MASKS, 4))
     for mask in range(N_JET_MASKS):
-        table[mask, 0], table[mask, 1], table[mask, 2], table[mask, 3] = _jet_torque(float(mask), jet_moments,
+        table[mask, 0], table[mask, 1], table[mask, 2], table[mask, 3] = jet_torque(float(mask), jet_moments,
                                                                                      jet_flow)
     return table
 
@@ -331,7 +331,7 @@ def step_jets(s, phase, pwm_period, min_pulse, y, inp, dos):
 @inline_kernel
 def step_laws(s, att, jets, torque, y, dy, w, f, inp, ap, sv, c, out):
     """The analog's rates of run s at the attitude att (analog_attitude) with the jets on (the
-    mask ``jets``) and their torque (_jet_torque's tuple), then the TRFCS's commands: returns
+    mask ``jets``) and their torque (jet_torque's tuple), then the TRFCS's commands: returns
     (alpha_cmd, mu wanted)."""
     # analog_derivatives without the Euler angles (which only telemetry reads)
     nz_g = analog_rates_jets(y, w, f, inp, ap, jets, torque, c, att, dy, out, s)

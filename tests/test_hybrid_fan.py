@@ -225,7 +225,7 @@ def test_the_select_lookups_of_the_simd_passes_give_the_searches_bits():
     """fg1_fixed (segments picked by selects) against fg1 (a search), to the bit, on curves of 2
     to 16 points, at and between the breakpoints, beyond the ends and at NaN; the jets' torque
     with the mask's bits read in floating point against the jets' sums in jet order."""
-    from sim_core.analog.dynamics import _jet_torque
+    from sim_core.analog.dynamics import jet_torque
     from sim_core.dos.function_generator import fg1, fg1_fixed
 
     rng = np.random.default_rng(12)
@@ -242,5 +242,5 @@ def test_the_select_lookups_of_the_simd_passes_give_the_searches_bits():
         for k in range(6):
             if mask >> k & 1:
                 want = [want[0] + moments[k, 0], want[1] + moments[k, 1], want[2] + moments[k, 2], want[3] + flow[k]]
-        assert _jet_torque(mask, moments, flow) == tuple(want)
-        assert _jet_torque(float(mask), moments, flow) == tuple(want)
+        assert jet_torque(mask, moments, flow) == tuple(want)
+        assert jet_torque(float(mask), moments, flow) == tuple(want)

@@ -46,7 +46,7 @@ def _actuator_rate(position, command, lo, hi, rate_max, tau):
 
 
 @inline_kernel
-def _jet_torque(jets_mask, jet_moments, jet_flow):
+def jet_torque(jets_mask, jet_moments, jet_flow):
     """Moments (ft lbf) and propellant flow (slug/s) of the jets that are on (jets_mask: the bit
     mask, as an int or a float)."""
     mx = my = mz = 0.0
@@ -95,13 +95,13 @@ def analog_rates(y, w, f, inp, ap, jets_mask, jet_moments, jet_flow, c, att, dy,
     the function-generator outputs ``f`` held, at the attitude ``att`` (analog_attitude(y, c),
     which also filled c); ``out`` receives the angles, rates and sensor signals. Returns the
     normal load factor, the TRFCS's input besides y and w."""
-    return analog_rates_jets(y, w, f, inp, ap, jets_mask, _jet_torque(jets_mask, jet_moments, jet_flow), c, att, dy,
+    return analog_rates_jets(y, w, f, inp, ap, jets_mask, jet_torque(jets_mask, jet_moments, jet_flow), c, att, dy,
                              out, s)
 
 
 @inline_kernel
 def analog_rates_jets(y, w, f, inp, ap, jets_mask, torque, c, att, dy, out, s):
-    """analog_rates with the jets' torque and flow given (_jet_torque's tuple): the hybrid fan
+    """analog_rates with the jets' torque and flow given (jet_torque's tuple): the hybrid fan
     sums the jets in a pass of its own, apart from the step's other table reads."""
     p_rate, q_rate, r_rate = y[Y.Y_P, s], y[Y.Y_Q, s], y[Y.Y_R, s]
     q0, q1, q2, q3 = y[Y.Y_Q0, s], y[Y.Y_Q1, s], y[Y.Y_Q2, s], y[Y.Y_Q3, s]
