@@ -120,7 +120,7 @@ class _HybridAdapter:
         return rows[0]
 
     def transfer_set(self):
-        """TRA: one set of transfers with the master timer stopped: the 16 trajectory words
+        """TRA: one set of transfers with the master timer stopped: the 18 trajectory words
         (D-A), alpha, beta, mu to the digital (A-D) and one function-generator update; nothing
         integrated, no time passes."""
         from sim_core import machine_kernel as K

@@ -181,8 +181,8 @@ def _controls_pass(n, A):
     """SIMD pass: each run's control surfaces (machine_kernel.step_controls)."""
     y, dy, dy_prev, w, f, f_pending, inp, ap, sv, dos, c, out, dy_now, ada, att, law = _views(A)
     for s in range(n):
-        step_controls(s, att[2, s], law[L_ALPHA_CMD, s], law[L_MU_WANTED, s], law[L_DE_CMD, s], y, dy, inp, ap, out,
-                      dos)
+        step_controls(s, att[2, s], law[L_ALPHA_CMD, s], law[L_MU_WANTED, s], law[L_DE_CMD, s], y, dy, w, f, inp, ap,
+                      out, dos)
 
 
 @exact_pass_kernel

@@ -179,6 +179,7 @@ class HybridMachine:
         y[Y.Y_DE] = math.radians(de0)
         y[Y.Y_PROPELLANT] = self.vehicle.jet_propellant_slug
         y[Y.Y_MU_CMD] = math.radians(ic.bank_deg)
+        y[Y.Y_LD_RATIO] = 1.0  # the L/D estimate starts at the onboard tables' own
 
     def _initial_inputs(self):
         ctl = self.scenario.control

@@ -1,6 +1,6 @@
 """One place that shows the data flow of the HYDAC 2400 emulation, tick by tick:
 
-    at every digital frame (T1):  digital state -> 16 trajectory words (D-A) -> analog;
+    at every digital frame (T1):  digital state -> 18 trajectory words (D-A) -> analog;
                                   analog alpha, beta, mu (A-D) -> digital; digital RK4 one frame
     every 2 SM8:                  alpha, delta_E (A-D) -> function generator -> coefficients (D-A)
     every PWM period:             attitude errors -> jet duty cycles (DOS reaction-jet logic)
@@ -20,10 +20,10 @@ from sim_core.analog import params as A
 from sim_core.analog import state as Y
 from sim_core.analog.dynamics import (ATT_SIN_GAMMA, jet_torque, analog_attitude, analog_controls_de,
                                      analog_derivatives, analog_rates_jets, elevator_trim_searched)
-from sim_core.analog.trfcs import (N_SV, bank_command, climb_rate_fps, pitch_command, range_bank_integral_rate,
+from sim_core.analog.trfcs import (N_SV, bank_command, climb_rate_fps, ld_ratio_rate, pitch_command, range_bank_integral_rate,
                                    schedule_values)
 from sim_core.digital import state as S
-from sim_core.digital.frame import fill_digital_channels
+from sim_core.digital.frame import fill_digital_channels, signed_range_to_go_ft
 from sim_core.digital.translational import rk4_step, translational_derivatives
 from sim_core.dos.function_generator import fg1, fg2
 from sim_core.dos.modes import END_BUFFER_FULL, END_GROUND, END_NONFINITE, END_RUNNING, END_TF, END_VELOCITY
@@ -64,7 +64,7 @@ N_D = 9
 FS_ANGLE = math.pi
 FS_COEFF = 8.0
 WORD_FULL_SCALE = (32768.0, 1024.0, 32.0, math.pi / 2, math.pi, 0.125, 0.125, 0.01, 0.01, 0.01,
-                   8192.0, 128.0, 2.0**25, 2.0**23, math.pi, 2.0**14)
+                   8192.0, 128.0, 2.0**25, 2.0**23, math.pi, 2.0**14, 4.0, 2.0**25)
 
 
 @inline_kernel
@@ -103,7 +103,8 @@ def function_generator(alpha, de, mach, fg1_x, fg1_y, fg2_x, fg2_p, fg2_y, dest)
 
 @inline_kernel
 def trajectory_words_at(x, p, aux, row, w, bits, s):
-    """The digital's 16 words to the analog for the frame starting now (D-A converted), into
+    """The digital's 18 words to the analog for the frame starting now (D-A converted: the seed's 16, the
+    measured L/D and the signed range to go the range bank reads), into
     column s of w ([Y.N_WORDS, run]); x, p, aux, row: that run's digital vectors."""
     r = x[S.X_R_FT]
     lat = x[S.X_LAT_RAD]
@@ -126,6 +127,12 @@ def trajectory_words_at(x, p, aux, row, w, bits, s):
     w[Y.W_CR_ERR_FT, s] = row[C.CH_CR_ERR_NM] * FT_PER_NM
     w[Y.W_HEADING_ERR, s] = math.radians(row[C.CH_HEADING_ERR_DEG])
     w[Y.W_MASS_SLUG, s] = p[S.P_MASS_SLUG]
+    # what an accelerometer package reads as L/D (the digital's forces are the vehicle's own:
+    # dispersed tables and air); no drag, no ratio
+    c_d = aux[S.A_CD]
+    w[Y.W_LD_MEAS, s] = aux[S.A_CL] / c_d if c_d > 0.0 else 0.0
+    theta = row[C.CH_RTG_NM] * FT_PER_NM / p[S.P_RE_FT]
+    w[Y.W_RTG_FT, s] = signed_range_to_go_ft(theta, math.radians(row[C.CH_HEADING_ERR_DEG]), v, gamma, p[S.P_RE_FT])
     if bits > 0:
         for i in range(Y.N_WORDS):
             w[i, s] = quantize(w[i, s], WORD_FULL_SCALE[i], bits)
@@ -226,7 +233,7 @@ def frame_words(s, t_s, x, u, p, dwork, daux, atm_h0_ft, atm_dh_ft, atm_columns,
     translational_derivatives(x, u, p, atm_h0_ft, atm_dh_ft, atm_columns, fg2_x, fg2_p, fg2_y, dwork[5], daux)
     fill_digital_channels(row, x, u, p, t_s, daux, profile_v_fps, profile_rtg_ft, profile_crtg_ft)
     trajectory_words_at(x, p, daux, row, w, bits, s)
-    schedule_values(w, ap, sched, sv, s)
+    schedule_values(y, w, ap, sched, sv, s)
     y[Y.Y_GAMMA, s] = w[Y.W_GAMMA, s]
     y[Y.Y_SIGMA, s] = w[Y.W_SIGMA, s]
 
@@ -342,10 +349,13 @@ def step_laws(s, att, jets, torque, y, dy, w, f, inp, ap, sv, c, out):
 
 
 @inline_kernel
-def step_controls(s, mu, alpha_cmd, mu_wanted, de_cmd, y, dy, inp, ap, out, dos):
+def step_controls(s, mu, alpha_cmd, mu_wanted, de_cmd, y, dy, w, f, inp, ap, out, dos):
     """The control surfaces of run s for the TRFCS's commands and the trim table's de_cmd; the
-    attitude's rates kept for Howe's compensation."""
+    attitude's rates kept for Howe's compensation; the L/D estimate's rate (here, not in the laws
+    pass: one more load and store there and LLVM no longer vectorises that pass, whose memory
+    dependences are near its analysis's limit)."""
     analog_controls_de(y, inp, ap, de_cmd, mu, alpha_cmd, mu_wanted, dy, out, s)
+    dy[Y.Y_LD_RATIO, s] = ld_ratio_rate(y, w, f, ap, s)
     dos[D_LAST_ALPHA_DOT, s] = out[Y.O_ALPHA_DOT, s]
     dos[D_LAST_BETA_DOT, s] = out[Y.O_BETA_DOT, s]
     dos[D_LAST_MU_DOT, s] = out[Y.O_MU_DOT, s]
@@ -360,7 +370,7 @@ def step_rates(s, att, y, dy, w, f, inp, ap, sv, trim_alpha_deg, trim_de_deg, je
     jets = dos[D_JETS, s]
     alpha_cmd, mu_wanted = step_laws(s, att, jets, jet_torque_of(jets, jet_table), y, dy, w, f, inp, ap, sv, c, out)
     step_controls(s, att[2], alpha_cmd, mu_wanted, elevator_trim_searched(alpha_cmd, trim_alpha_deg, trim_de_deg), y,
-                  dy, inp, ap, out, dos)
+                  dy, w, f, inp, ap, out, dos)
 
 
 @inline_kernel
@@ -434,7 +444,7 @@ def run_machine(tick, end_tick, mc, x, u, p, dwork, daux, atm_h0_ft, atm_dh_ft, 
     dy_now = np.empty((Y.N_Y, 1))  # scratch for the telemetry instant's outputs (allocated once a call)
     sv = np.empty((N_SV, 1))  # the pitch law's velocity schedules: they change only with the words
     jet_table = jet_torque_table(jet_moments, jet_flow)
-    schedule_values(w2, ap2, sched, sv, 0)
+    schedule_values(y2, w2, ap2, sched, sv, 0)
     fg_phase = tick % fg_ticks  # tick % fg_ticks and tick % pwm_ticks, kept as counters
     pwm_phase = tick % pwm_ticks
     n = first_row

@@ -32,7 +32,7 @@ import numpy as np
 from sim_core.analog import params as A
 from sim_core.analog import state as Y
 from sim_core.analog.attitude import aero_angles_trig_of, dcm_elements, euler_from_dcm
-from sim_core.analog.trfcs import (N_SV, bank_command, clamp, climb_rate_fps, lateral_commands, pitch_command,
+from sim_core.analog.trfcs import (N_SV, bank_command, clamp, climb_rate_fps, lateral_commands, ld_ratio_rate, pitch_command,
                                    range_bank_integral_rate, schedule_values)
 from sim_core.dos.function_generator import fg1, fg1_fixed
 from sim_core.jit import inline_kernel, kernel
@@ -282,10 +282,11 @@ def analog_derivatives(y, w, f, inp, ap, sched, trim_alpha_deg, trim_de_deg, jet
     att = analog_attitude(y, c, s)
     nz_g = analog_rates(y, w, f, inp, ap, jets_mask, jet_moments, jet_flow, c, att, dy, out, s)
     sv = np.empty((N_SV, y.shape[1]))
-    schedule_values(w, ap, sched, sv, s)
+    schedule_values(y, w, ap, sched, sv, s)
     climb_fps = climb_rate_fps(w, att[ATT_SIN_GAMMA], s)
     alpha_cmd, excess = pitch_command(y, w, inp, ap, sv, nz_g, climb_fps, s)  # eq. 56
     mu_wanted = bank_command(y, w, inp, ap, sv, excess, climb_fps, s)  # eq. 59
     dy[Y.Y_RANGE_BANK_I, s] = range_bank_integral_rate(y, w, inp, ap, sv, s)
+    dy[Y.Y_LD_RATIO, s] = ld_ratio_rate(y, w, f, ap, s)
     analog_controls(y, inp, ap, trim_alpha_deg, trim_de_deg, att[2], alpha_cmd, mu_wanted, dy, out, s)
     analog_outputs(c, out, s)

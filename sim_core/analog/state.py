@@ -23,7 +23,8 @@ Y_TDOT_S = 15  # the same temperature rate through a slow filter: the phugoid pa
 Y_MU_CMD = 16  # the bank command after its rate limiter (a fast roll at high alpha couples into pitch)
 Y_TDOT_LEAD = 17  # the trajectory's temperature rate through a short filter: the skip path's lead
 Y_RANGE_BANK_I = 18  # the range bank's integral part, rad (trfcs.range_bank_integral_rate)
-N_Y = 19
+Y_LD_RATIO = 19  # the L/D estimate: measured L/D over the onboard tables' at the flown alpha (trfcs.ld_ratio_rate)
+N_Y = 20
 
 # --- trajectory words: digital -> analog every T1, held between ---
 W_V_FPS = 0
@@ -42,7 +43,9 @@ W_DR_ERR_FT = 12
 W_CR_ERR_FT = 13
 W_HEADING_ERR = 14
 W_MASS_SLUG = 15
-N_WORDS = 16
+W_LD_MEAS = 16  # the measured L/D: the ratio of the aerodynamic accelerations across and along the velocity
+W_RTG_FT = 17  # the range to go, signed along the track (eq. 40's; < 0 past the target)
+N_WORDS = 18
 
 # --- function-generator outputs: DOS -> analog every 2 SM8, held between ---
 F_CM = 0

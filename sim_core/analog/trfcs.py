@@ -33,7 +33,8 @@ SV_RANGE_BANK_SCALE = 11
 SV_RANGE_BANK_DEADBAND_FT = 12
 SV_PROFILE_RESERVE_FT = 13
 SV_RANGE_BANK_MAX = 14
-N_SV = 15
+SV_RANGE_BANK_FF = 15
+N_SV = 16
 # a skip bank keeps the side it is on (a reversal would pass wings level, where the lift climbs);
 # from wings level it takes the guidance's (or the pilot's) side
 SKIP_BANK_SIDE_RAD = math.radians(1.0)
@@ -50,17 +51,53 @@ def equilibrium_glide_rate_per_s(v_fps, ld_ref, vc_fps, g0):
 
 
 @kernel
-def range_bank_limit(v_fps, range_bank_max, nz_g, vc_fps):
+def range_bank_limit(v_fps, range_bank_max, nz_g, vc_fps, ld_ratio, ld_exponent):
     """The range bank's limit at V: range_bank_max, and (nz_g > 0) no more bank than an equilibrium
     glide flies at nz_g: L cos(mu) = W (1 - V^2/Vc^2), so nz = (1 - V^2/Vc^2) / cos(mu). Near
     circular speed the lift carries little weight and the bank is free; at low speed 1.2 g allows
-    37 deg."""
+    37 deg. A vehicle whose L/D estimate is above its tables' (ld_ratio > 1) may pull
+    ld_ratio^ld_exponent times more: it needs cos(mu) = 1 / ld_ratio to fly the nominal's glide,
+    and with it the nominal's range, and its energy errors a bank beyond that (the limit is on the
+    bank an energy error asks for, not on the vehicle's L/D)."""
     if nz_g <= 0.0:
         return range_bank_max
-    cos_min = (1.0 - v_fps * v_fps / (vc_fps * vc_fps)) / nz_g
+    cos_min = (1.0 - v_fps * v_fps / (vc_fps * vc_fps)) / (nz_g * max(1.0, ld_ratio) ** ld_exponent)
     if cos_min <= 0.0:
         return range_bank_max
     return min(range_bank_max, math.acos(min(1.0, cos_min)))
+
+
+@kernel
+def range_bank_predicted(rtg_ft, dr_error_ft, reserve_ft, ld_ratio, gain, min_ft):
+    """The bank whose equilibrium glide flies the range to go (rad, x gain): an equilibrium glide's
+    range from V is proportional to its vertical L/D, so a vehicle of ld_ratio x its tables' L/D,
+    banked to mu, flies ld_ratio cos(mu) x the nominal's range from V, the profile's RTG_d(V) =
+    RTG - DR_E; its aim is the reserve long of the profile, as the down-range loops'. Near circular
+    speed the profile's range changes by hundreds of nm per 100 ft/s, so a range error there says
+    little in nm and much as this ratio; 0 once the ratio asks for no bank (a vehicle short or of
+    less L/D), and faded out as RTG_d falls from 2 min_ft to min_ft, where the ratio of two small
+    ranges is noise."""
+    rtg_profile_ft = rtg_ft - dr_error_ft
+    if gain <= 0.0 or rtg_profile_ft <= min_ft or ld_ratio <= 0.0:
+        return 0.0
+    ratio = (rtg_ft + reserve_ft) / (ld_ratio * rtg_profile_ft)
+    if ratio >= 1.0:
+        return 0.0
+    return gain * min(1.0, rtg_profile_ft / min_ft - 1.0) * math.acos(max(0.0, ratio))
+
+
+@inline_kernel
+def ld_ratio_rate(y, w, f, ap, s):
+    """d/dt of Y_LD_RATIO: a first-order filter of the measured L/D (the digital's word W_LD_MEAS,
+    an accelerometer package's reading) over the onboard tables' (the function generator's C_L /
+    C_D at the analog's alpha and Mach), held below the dynamic pressure at which the
+    accelerations resolve a ratio and while the tables give no drag."""
+    x, measured, c_l, c_d = y[Y.Y_LD_RATIO, s], w[Y.W_LD_MEAS, s], f[Y.F_CL, s], f[Y.F_CD, s]
+    tau, qbar_min, qbar = ap[A.AP_LD_EST_TAU_S, s], ap[A.AP_LD_EST_QBAR_MIN_PSF, s], w[Y.W_QBAR_PSF, s]
+    # one select, no branches: the hybrid fan's laws pass stays a SIMD loop
+    valid = (qbar >= qbar_min) & (c_l > 0.0) & (c_d > 0.0) & (measured > 0.0) & (tau > 0.0)
+    rate = (measured * c_d / max(c_l, 1e-12) - x) / max(tau, 1e-12)
+    return rate if valid else 0.0
 
 
 @kernel
@@ -80,10 +117,11 @@ def guidance_error(error_ft, inp, frozen_index, s):
 
 
 @kernel
-def schedule_values(w, ap, sched, sv, s):
-    """The pitch law's velocity schedules at the trajectory words' V (held over a digital frame,
-    so the machine evaluates them once a frame, not at every analog step)."""
-    v = w[Y.W_V_FPS, s]
+def schedule_values(y, w, ap, sched, sv, s):
+    """The laws' velocity schedules at the trajectory words' V (held over a digital frame, so the
+    machine evaluates them once a frame, not at every analog step), and the range bank's limit and
+    feed-forward at the L/D estimate of the frame's start (it moves over tens of seconds)."""
+    v, ld_ratio = w[Y.W_V_FPS, s], y[Y.Y_LD_RATIO, s]
     sv[SV_ALPHA_REF, s] = math.radians(fg1(v, sched[0], sched[1]))
     sv[SV_ALPHA_MIN, s] = math.radians(fg1(v, sched[0], sched[2]))
     sv[SV_ALPHA_MAX, s] = math.radians(fg1(v, sched[0], sched[3]))
@@ -96,8 +134,16 @@ def schedule_values(w, ap, sched, sv, s):
     sv[SV_GUIDANCE_LONG_SCALE, s] = fg1(v, sched[0], sched[10])
     sv[SV_RANGE_BANK_SCALE, s] = fg1(v, sched[0], sched[11])
     sv[SV_RANGE_BANK_DEADBAND_FT, s] = fg1(v, sched[0], sched[12])
-    sv[SV_PROFILE_RESERVE_FT, s] = fg1(v, sched[0], sched[13])
-    sv[SV_RANGE_BANK_MAX, s] = range_bank_limit(v, ap[A.AP_RANGE_BANK_MAX, s], ap[A.AP_RANGE_BANK_NZ_G, s], ap[A.AP_VC_FPS, s])
+    # the reserve is for a vehicle of less L/D than its tables (it cannot hold the profile over the
+    # last 8,000 ft/s, where the qbar limiter keeps it from its best L/D); the others aim the profile
+    reserve_span = ap[A.AP_RESERVE_LD_SPAN, s]
+    reserve_share = 1.0 if reserve_span <= 0.0 else clamp((1.0 - ld_ratio) / reserve_span, 0.0, 1.0)
+    sv[SV_PROFILE_RESERVE_FT, s] = reserve_share * fg1(v, sched[0], sched[13])
+    sv[SV_RANGE_BANK_MAX, s] = range_bank_limit(v, ap[A.AP_RANGE_BANK_MAX, s], ap[A.AP_RANGE_BANK_NZ_G, s],
+                                                ap[A.AP_VC_FPS, s], ld_ratio, ap[A.AP_RANGE_BANK_NZ_LD_EXP, s])
+    sv[SV_RANGE_BANK_FF, s] = sv[SV_RANGE_BANK_SCALE, s] * range_bank_predicted(
+        w[Y.W_RTG_FT, s], w[Y.W_DR_ERR_FT, s], sv[SV_PROFILE_RESERVE_FT, s], ld_ratio, ap[A.AP_RANGE_BANK_PREDICT, s],
+        ap[A.AP_RANGE_BANK_PREDICT_MIN_FT, s])
     sv[SV_GLIDE_RATE, s] = equilibrium_glide_rate_per_s(v, ap[A.AP_LD_REF, s], ap[A.AP_VC_FPS, s], ap[A.AP_G0_FPS2, s])
 
 
@@ -192,7 +238,8 @@ def bank_command(y, w, inp, ap, sv, tdot_cmd_excess, climb_fps, s):
     dr_error = guidance_error(w[Y.W_DR_ERR_FT, s], inp, Y.I_FROZEN_DR_FT, s)
     k_range, range_scale, deadband_ft = ap[A.AP_K_MU_RANGE, s], sv[SV_RANGE_BANK_SCALE, s], sv[SV_RANGE_BANK_DEADBAND_FT, s]
     range_integral, reserve_ft = y[Y.Y_RANGE_BANK_I, s], sv[SV_PROFILE_RESERVE_FT, s]
-    range_bank_max = sv[SV_RANGE_BANK_MAX, s]
+    range_bank_max, range_ff = sv[SV_RANGE_BANK_MAX, s], sv[SV_RANGE_BANK_FF, s]
+    guidance_ok = int(inp[Y.I_GUIDANCE_FAIL, s]) == Y.GUIDANCE_OK
     heating_past_peak = y[Y.Y_TDOT_LEAD, s] < w[Y.W_TS_R, s] * sv[SV_GLIDE_RATE, s]
     if mode == Y.CONTROL_FIXED:
         return fixed_bank
@@ -218,8 +265,14 @@ def bank_command(y, w, inp, ap, sv, tdot_cmd_excess, climb_fps, s):
         # range_bank_nz_g (range_bank_limit): at low speed the glide pulls 1/cos(mu) g, and a vehicle
         # far long that banked to f3's 60 deg there dived and pulled out at 1.7-2 g; the peak load
         # factor is to stay nearly the same from every entry state (claim 2)
-        range_bank = clamp(-k_range * range_scale * (dr_error + reserve_ft) + clamp(range_integral, 0.0, range_bank_max),
-                           0.0, range_bank_max)
+        # the predicted part (range_bank_predicted) carries a vehicle long of the profile, or of
+        # more L/D than its tables, from the moment it is known; the error terms trim what it leaves
+        # (the predicted part reads the guidance's range words: a failed guidance, frozen or
+        # hard-over, gives it none; the error terms see the failed DR_E as before)
+        if not guidance_ok:
+            range_ff = 0.0
+        range_bank = clamp(range_ff - k_range * range_scale * (dr_error + reserve_ft)
+                           + clamp(range_integral, -range_bank_max, range_bank_max), 0.0, range_bank_max)
         if range_bank > abs(wanted):
             wanted = range_bank_side(mu_now, cr_error, k_cr, deadband_ft) * range_bank
     else:
@@ -262,16 +315,19 @@ def range_bank_side(mu_now, cr_error, k_cr, deadband_ft):
 @inline_kernel
 def range_bank_integral_rate(y, w, inp, ap, sv, s):
     """d/dt of Y_RANGE_BANK_I: k_i s(V) x the distance long of the profile past the reserve
-    (-DR_E - reserve), in the automatic mode only; held inside [0, range_bank_max] (no windup: it may
+    (-DR_E - reserve), in the automatic mode only; held inside [-feed-forward, range_bank_max] (no windup: it may
     always come back)."""
     x, k_i, scale, mu_max = y[Y.Y_RANGE_BANK_I, s], ap[A.AP_K_MU_RANGE_I, s], sv[SV_RANGE_BANK_SCALE, s], sv[SV_RANGE_BANK_MAX, s]
-    reserve_ft = sv[SV_PROFILE_RESERVE_FT, s]
+    reserve_ft, range_ff = sv[SV_PROFILE_RESERVE_FT, s], sv[SV_RANGE_BANK_FF, s]
+    if int(inp[Y.I_GUIDANCE_FAIL, s]) != Y.GUIDANCE_OK:
+        range_ff = 0.0
     mode = int(inp[Y.I_CONTROL_MODE, s])
     dr_error = guidance_error(w[Y.W_DR_ERR_FT, s], inp, Y.I_FROZEN_DR_FT, s)
     if mode != Y.CONTROL_AUTO:
         return 0.0
     rate = -k_i * scale * (dr_error + reserve_ft)
-    if (rate > 0.0 and x >= mu_max) or (rate < 0.0 and x <= 0.0):
+    # it may take back what the feed-forward gives too much (down to -range_ff), never more
+    if (rate > 0.0 and x >= mu_max) or (rate < 0.0 and x <= -range_ff):
         return 0.0
     return rate
 

@@ -16,6 +16,16 @@ TRACK_MIN_FPS = 1.0
 
 
 @kernel
+def signed_range_to_go_ft(theta_rad, heading_err_rad, v_fps, gamma_rad, re_ft):
+    """The range to go signed along the track (negative once the target is behind), ft. Without a
+    track (a body falling straight down: the NESC spheres) the heading is rounding noise and so
+    would be the sign: the range stays unsigned there."""
+    if v_fps * math.cos(gamma_rad) >= TRACK_MIN_FPS:
+        return along_track_angle(theta_rad, heading_err_rad) * re_ft
+    return theta_rad * re_ft
+
+
+@kernel
 def fill_digital_channels(row, x, u, p, t_s, aux, profile_v_fps, profile_rtg_ft, profile_crtg_ft):
     """``aux`` must come from a derivative evaluation at ``x`` itself."""
     r = x[S.X_R_FT]
@@ -30,13 +40,9 @@ def fill_digital_channels(row, x, u, p, t_s, aux, profile_v_fps, profile_rtg_ft,
     rtg_ft = theta * re
     crtg_ft = cr * re
     # eq. 40, with the range to go signed along the track (the profile's is the nominal's, which
-    # never passes the target, so the two agree until a vehicle overshoots). Without a track (a
-    # body falling straight down: the NESC spheres) the heading is rounding noise and so would be
-    # the sign: the range stays unsigned there
-    along = theta
-    if v * math.cos(aux[S.A_GAMMA_RAD]) >= TRACK_MIN_FPS:
-        along = along_track_angle(theta, heading_err)
-    dr_err_ft = along * re - profile_at(v, profile_v_fps, profile_rtg_ft)
+    # never passes the target, so the two agree until a vehicle overshoots)
+    dr_err_ft = signed_range_to_go_ft(theta, heading_err, v, aux[S.A_GAMMA_RAD], re) - profile_at(v, profile_v_fps,
+                                                                                                   profile_rtg_ft)
     cr_err_ft = crtg_ft - profile_at(v, profile_v_fps, profile_crtg_ft)  # eq. 41
     x_e, y_e, z_e = ecef_ft(r, lat, lon)
 

@@ -141,6 +141,21 @@ class Guidance(FileModel):
     range_bank_max_deg: float = param(A.AP_RANGE_BANK_MAX, deg, default=60.0, ge=0.0, le=90.0)
     # ... and no more than an equilibrium glide banks at this load factor (0: no such limit)
     range_bank_nz_g: float = param(A.AP_RANGE_BANK_NZ_G, default=0.0, ge=0.0)
+    # ... that load factor x (L/D estimate)^this for a vehicle of more L/D than its tables (it flies
+    # the nominal's glide at ld_ratio g, and its energy errors need a bank beyond that)
+    range_bank_nz_ld_exponent: float = param(A.AP_RANGE_BANK_NZ_LD_EXP, default=1.0, ge=0.0, le=4.0)
+    # ... and a predicted part: x the bank whose equilibrium glide, at the L/D estimate, flies the
+    # range to go (0: none) ...
+    range_bank_predictive: float = param(A.AP_RANGE_BANK_PREDICT, default=0.0, ge=0.0, le=2.0)
+    # ... faded out as the profile's range to go falls from twice this to this (the ratio's ill-conditioned end)
+    range_bank_predict_min_nm: float = param(A.AP_RANGE_BANK_PREDICT_MIN_FT, nm, default=30.0, gt=0.0)
+    # the schedule's profile_reserve_nm is for a vehicle of less L/D than its tables: whole at an L/D
+    # estimate this far under 1, none at 1 and over (0: whole for every vehicle)
+    profile_reserve_ld_span: float = param(A.AP_RESERVE_LD_SPAN, default=0.0, ge=0.0, le=1.0)
+    # the L/D estimate (measured over the tables' L/D): its filter's time constant ...
+    ld_estimate_tau_s: float = param(A.AP_LD_EST_TAU_S, default=20.0, gt=0.0)
+    # ... and the dynamic pressure below which it holds (the accelerations resolve no ratio there)
+    ld_estimate_qbar_min_psf: float = param(A.AP_LD_EST_QBAR_MIN_PSF, default=2.0, ge=0.0)
 
 
 class Lateral(FileModel):

@@ -90,6 +90,8 @@ def entry_metrics(rows, summary) -> dict:
         "final_rtg_nm": float(final["rtg_nm"]),
         "final_crtg_nm": float(final["crtg_nm"]),
         "miss_nm": float(np.hypot(final["rtg_nm"], final["crtg_nm"])),
+        # signed along the track (rtg_nm is not): < 0 past the profile's end point, the target overflown
+        "final_dr_err_nm": float(final["dr_err_nm"]),
         "end_v_fps": float(rows[-1, C.CH_V_FPS]),
         "end_h_ft": float(rows[-1, C.CH_H_FT]),
     }

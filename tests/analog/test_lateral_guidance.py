@@ -76,7 +76,7 @@ def test_the_schedule_is_the_files_curve_against_speed():
     y, w, inp, ap, sv = _arrays(0.0, 0.0)
     for v_fps in (2000.0, 9500.0, 15500.0, 21000.0, 23500.0, 24200.0):
         w[Y.W_V_FPS, 0] = v_fps
-        T.schedule_values(w, ap, table, sv, 0)
+        T.schedule_values(y, w, ap, table, sv, 0)
         expected = np.interp(v_fps, sched_doc["v_fps"], sched_doc["cross_range_gain_scale"])
         assert math.isclose(sv[T.SV_CR_GAIN_SCALE, 0], expected, rel_tol=1e-12, abs_tol=1e-15), v_fps
 
@@ -89,7 +89,7 @@ def test_a_file_without_the_schedule_keeps_the_constant_gain(tmp_path):
     _, table, _ = load_trfcs(str(law))
     y, w, inp, ap, sv = _arrays(0.0, 0.0)
     w[Y.W_V_FPS, 0] = 24000.0
-    T.schedule_values(w, ap, table, sv, 0)
+    T.schedule_values(y, w, ap, table, sv, 0)
     assert sv[T.SV_CR_GAIN_SCALE, 0] == 1.0
 
 
@@ -116,16 +116,15 @@ def test_an_entry_five_degrees_off_heading_reaches_the_target(off_heading):
     assert summary["target"]["reached"], summary["target"]
 
 
-def test_an_entry_ten_degrees_off_heading_closes_its_cross_range(off_heading):
+def test_an_entry_ten_degrees_off_heading_reaches_the_target(off_heading):
     m, summary = off_heading[10.0]
-    # the lateral half of the claim: cross range <= 2 nm (measured 0.9 nm). The range to go is
-    # the down-range loop's (measured 29 nm past the target, after its recovery of the turn's
-    # cost overshoots: docs/trfcs_design.md); bound 40 nm, a guard on today's figure, not the
-    # claim met (990 nm short with the unscheduled gain, which banked to its 60 deg at once)
+    # the whole claim now (measured 4.2 nm long, cross range -0.7 nm, with the range bank's
+    # predicted part; 11.5 nm before it, 29 nm before the range bank, 990 nm with the unscheduled
+    # cross-range gain, which banked to its 60 deg at once)
     assert m["end_reason"] == "end_of_entry_velocity"
     assert abs(m["final_crtg_nm"]) <= 2.0, m
-    assert m["final_rtg_nm"] <= 40.0, m
-    assert not summary["target"]["reached"] and summary["target"]["reason"].startswith("not reached"), summary
+    assert m["final_rtg_nm"] <= 10.0, m
+    assert summary["target"]["reached"], summary["target"]
 
 
 def test_the_turn_keeps_the_entry_smooth(off_heading):

@@ -162,10 +162,102 @@ def test_the_range_banks_limit_is_the_bank_of_an_equilibrium_glide_at_its_load_f
         # an independent form: the bank whose vertical lift, at nz g, carries the weight less the
         # centrifugal relief, nz cos(mu) = 1 - (V/Vc)^2
         want = math.acos(min(1.0, (1.0 - (v_fps / vc) ** 2) / 1.2))
-        got = T.range_bank_limit(v_fps, mu_max, 1.2, vc)
+        got = T.range_bank_limit(v_fps, mu_max, 1.2, vc, 1.0, 1.0)
         assert math.isclose(got, min(mu_max, want), rel_tol=1e-12), v_fps
         assert math.isclose(1.2 * math.cos(got), 1.0 - (v_fps / vc) ** 2, rel_tol=1e-12) or got == mu_max
-    assert math.isclose(math.degrees(T.range_bank_limit(5000.0, mu_max, 1.2, vc)), 36.65, abs_tol=0.01)
-    assert T.range_bank_limit(20000.0, mu_max, 1.2, vc) == mu_max  # near circular speed: f3's authority
-    assert T.range_bank_limit(5000.0, mu_max, 0.0, vc) == mu_max  # no load-factor limit
-    assert T.range_bank_limit(1000.0, mu_max, 0.9, vc) == 0.0  # a glide needs more than 0.9 g: no range bank
+    assert math.isclose(math.degrees(T.range_bank_limit(5000.0, mu_max, 1.2, vc, 1.0, 1.0)), 36.65, abs_tol=0.01)
+    assert T.range_bank_limit(20000.0, mu_max, 1.2, vc, 1.0, 1.0) == mu_max  # near circular speed: f3's authority
+    assert T.range_bank_limit(5000.0, mu_max, 0.0, vc, 1.0, 1.0) == mu_max  # no load-factor limit
+    assert T.range_bank_limit(1000.0, mu_max, 0.9, vc, 1.0, 1.0) == 0.0  # a glide needs more than 0.9 g: no range bank
+
+
+# --- the range bank's predicted part and the L/D estimate (issue 11, session 8) ---
+
+def test_the_predicted_bank_is_the_bank_whose_glide_flies_the_range_to_go():
+    # independent form: an equilibrium glide's range from V is proportional to its vertical L/D, so
+    # a vehicle of k x the tables' L/D banked to mu flies k cos(mu) RTG_d(V); the bank asked for
+    # makes that the range to go plus the reserve
+    min_ft = 30.0 * FT_PER_NM
+    for rtg_nm, dr_nm, reserve_nm, k in ((2000.0, -300.0, 0.0, 1.0), (2000.0, 0.0, 0.0, 1.17), (900.0, -40.0, 12.0, 1.08),
+                                         (150.0, -5.0, 3.0, 1.2)):
+        mu = T.range_bank_predicted(rtg_nm * FT_PER_NM, dr_nm * FT_PER_NM, reserve_nm * FT_PER_NM, k, 1.0, min_ft)
+        rtg_profile_nm = rtg_nm - dr_nm
+        assert math.isclose(k * math.cos(mu) * rtg_profile_nm, rtg_nm + reserve_nm, rel_tol=1e-12), (rtg_nm, k)
+    # the nominal vehicle on its profile, a vehicle short of it, one of less L/D: no bank
+    assert T.range_bank_predicted(2000.0 * FT_PER_NM, 0.0, 0.0, 1.0, 1.0, min_ft) == 0.0
+    assert T.range_bank_predicted(2000.0 * FT_PER_NM, 50.0 * FT_PER_NM, 0.0, 1.0, 1.0, min_ft) == 0.0
+    assert T.range_bank_predicted(2000.0 * FT_PER_NM, 0.0, 0.0, 0.9, 1.0, min_ft) == 0.0
+    # its gain; off at 0
+    full = T.range_bank_predicted(2000.0 * FT_PER_NM, 0.0, 0.0, 1.17, 1.0, min_ft)
+    assert math.isclose(T.range_bank_predicted(2000.0 * FT_PER_NM, 0.0, 0.0, 1.17, 0.5, min_ft), 0.5 * full, rel_tol=1e-12)
+    assert T.range_bank_predicted(2000.0 * FT_PER_NM, 0.0, 0.0, 1.17, 0.0, min_ft) == 0.0
+    # faded out as the profile's range to go falls from 2 min to min (45 nm: half), none below
+    half = T.range_bank_predicted(45.0 * FT_PER_NM, 0.0, 0.0, 1.17, 1.0, min_ft)
+    assert math.isclose(half, 0.5 * math.acos(1.0 / 1.17), rel_tol=1e-12)
+    assert T.range_bank_predicted(25.0 * FT_PER_NM, 0.0, 0.0, 1.17, 1.0, min_ft) == 0.0
+
+
+def test_the_ld_estimate_filters_the_measured_ld_over_the_tables_and_holds_without_air():
+    y, w, ap, inp, sv = _arrays(0.0)
+    f = np.zeros((Y.N_FG, 1))
+    ap[A.AP_LD_EST_TAU_S, 0] = 20.0
+    ap[A.AP_LD_EST_QBAR_MIN_PSF, 0] = 2.0
+    y[Y.Y_LD_RATIO, 0] = 1.0
+    f[Y.F_CL, 0], f[Y.F_CD, 0] = 0.6, 0.5  # the tables' L/D: 1.2
+    w[Y.W_LD_MEAS, 0] = 1.5  # measured: 1.25 x the tables'
+    w[Y.W_QBAR_PSF, 0] = 10.0
+    assert math.isclose(T.ld_ratio_rate(y, w, f, ap, 0), (1.25 - 1.0) / 20.0, rel_tol=1e-12)
+    w[Y.W_QBAR_PSF, 0] = 1.0  # below the accelerometers' threshold: it holds
+    assert T.ld_ratio_rate(y, w, f, ap, 0) == 0.0
+    w[Y.W_QBAR_PSF, 0] = 10.0
+    w[Y.W_LD_MEAS, 0] = 0.0  # no drag measured: no ratio
+    assert T.ld_ratio_rate(y, w, f, ap, 0) == 0.0
+
+
+def test_a_vehicle_of_more_ld_may_bank_that_much_further_under_the_load_factor_limit():
+    vc, mu_max = 25900.0, math.radians(60.0)
+    for v_fps, k, exponent in ((3000.0, 1.17, 1.0), (8000.0, 1.1, 1.0), (12000.0, 0.9, 1.0), (3000.0, 1.17, 2.0),
+                               (5000.0, 1.05, 0.0)):
+        got = T.range_bank_limit(v_fps, mu_max, 1.0, vc, k, exponent)
+        # nz cos(mu) = 1 - (V/Vc)^2 at nz = 1.0 g x max(1, k)^exponent
+        assert math.isclose(max(1.0, k) ** exponent * math.cos(got), 1.0 - (v_fps / vc) ** 2, rel_tol=1e-12), v_fps
+
+
+def test_the_predicted_part_adds_to_the_error_terms_and_a_failed_guidance_drops_it():
+    y, w, ap, inp, sv = _range_arrays(dr_error_nm=-2.0)
+    sv[T.SV_RANGE_BANK_FF, 0] = math.radians(25.0)
+
+    def bank():
+        return math.degrees(T.bank_command(y, w, inp, ap, sv, 0.0, 0.0, 0))
+    assert math.isclose(bank(), 25.0 + 2.0 * K_RANGE_DEG_PER_NM, rel_tol=1e-12)
+    y[Y.Y_RANGE_BANK_I, 0] = math.radians(-10.0)  # the integral may take back part of it
+    assert math.isclose(bank(), 15.0 + 2.0 * K_RANGE_DEG_PER_NM, rel_tol=1e-12)
+    # ... but no further than the predicted part (its rate stops there)
+    y[Y.Y_RANGE_BANK_I, 0] = math.radians(-25.0)
+    w[Y.W_DR_ERR_FT, 0] = 5.0 * FT_PER_NM
+    assert T.range_bank_integral_rate(y, w, inp, ap, sv, 0) == 0.0
+    y[Y.Y_RANGE_BANK_I, 0] = 0.0
+    w[Y.W_DR_ERR_FT, 0] = -2.0 * FT_PER_NM
+    inp[Y.I_GUIDANCE_FAIL, 0] = Y.GUIDANCE_FROZEN
+    inp[Y.I_FROZEN_DR_FT, 0] = -2.0 * FT_PER_NM
+    assert math.isclose(bank(), 2.0 * K_RANGE_DEG_PER_NM, rel_tol=1e-12)
+
+
+def test_the_reserve_is_whole_for_a_vehicle_of_less_ld_and_none_for_the_others():
+    from sim_core.machine import load_trfcs  # noqa: PLC0415
+
+    _, table, _ = load_trfcs("trfcs")
+    y, w, ap, inp, sv = _arrays(0.0)
+    w[Y.W_V_FPS, 0] = 14000.0
+    ap[A.AP_RESERVE_LD_SPAN, 0] = 0.1
+    reserve = {}
+    for k in (0.85, 0.9, 0.95, 1.0, 1.1):
+        y[Y.Y_LD_RATIO, 0] = k
+        T.schedule_values(y, w, ap, table, sv, 0)
+        reserve[k] = sv[T.SV_PROFILE_RESERVE_FT, 0]
+    assert reserve[0.85] > 0.0 and math.isclose(reserve[0.85], reserve[0.9], rel_tol=1e-12)
+    assert math.isclose(reserve[0.95], 0.5 * reserve[0.9], rel_tol=1e-9)
+    assert reserve[1.0] == reserve[1.1] == 0.0
+    ap[A.AP_RESERVE_LD_SPAN, 0] = 0.0  # no span: whole for every vehicle
+    T.schedule_values(y, w, ap, table, sv, 0)
+    assert sv[T.SV_PROFILE_RESERVE_FT, 0] == reserve[0.85]
