@@ -53,7 +53,11 @@ VARIANTS = {
     "guidance bias not faded near Ts limit": {"ts_guidance_limit_R": "1.0e9"},
     "no bank rate limit": {"bank_rate_max_deg_s": "1000.0", "bank_command_tau_s": "0.01"},
     "roll/yaw jets only below 10 psf": {"qbar_max_psf": "10.0"},
-    "no range bank (before the seventh session's range bank)": {"k_mu_range_deg_per_nm": "0.0", "k_mu_range_i_deg_per_nm_s": "0.0"},
+    "no range bank (before the seventh session's range bank)": {"k_mu_range_deg_per_nm": "0.0", "k_mu_range_i_deg_per_nm_s": "0.0",
+                                                                "range_bank_predictive": "0.0"},
+    "range bank without its predicted part": {"range_bank_predictive": "0.0"},
+    "range bank limit at k g, not k^3 g (exponent 1)": {"range_bank_nz_ld_exponent": "1.0"},
+    "profile reserve for every vehicle (span 0)": {"profile_reserve_ld_span": "0.0"},
     "range bank without its load-factor limit (assets/trfcs_range_bank.toml)": {"range_bank_nz_g": "0.0"},
     "no profile reserve": {"profile_reserve_nm": "[0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]"},
     "cross-range gain not scheduled (before the cross-range law)": {

@@ -37,6 +37,11 @@ def assert_machine_slider(instructor, name, value, timeout=3.0):
 def test_pilot_meters_move_after_op(new_page, server, instructor):
     at_ic(instructor)
     page = open_pilot(new_page, server)
+    # every meter shows the IC state once an IC row has reached it: a row from before the reset
+    # (the previous test's) may be the first drawn on a loaded machine (seen once in a full run:
+    # the temperature meter still empty after four messages)
+    page.wait_for_function("Array.from(document.querySelectorAll('[data-meter]')).every("
+                           "(m) => m.getAttribute('aria-valuenow') !== null)", timeout=10000)
     before = meter_values(page)
     assert sorted(before) == sorted(METERS)
     for name, (now, text) in before.items():
