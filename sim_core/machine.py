@@ -77,7 +77,8 @@ def load_trfcs(name="trfcs"):
                       sched.guidance_long_gain_scale or sched.guidance_gain_scale or ones,
                       sched.range_bank_scale or zeros,
                       [x * FT_PER_NM for x in sched.range_bank_deadband_nm or [RANGE_BANK_DEADBAND_NM] * len(sched.v_fps)],
-                      [x * FT_PER_NM for x in sched.profile_reserve_nm or zeros]],
+                      [x * FT_PER_NM for x in sched.profile_reserve_nm or zeros],
+                      sched.range_bank_predicted_scale or sched.range_bank_scale or zeros],
                      dtype=float)
     return values, np.ascontiguousarray(table), law.jets.pwm_period_s
 

@@ -73,4 +73,5 @@ AP_RANGE_BANK_PREDICT = 65  # the range bank's predicted part: x the bank whose 
 AP_RANGE_BANK_PREDICT_MIN_FT = 66  # ... which fades out below this much of the profile's range to go (ill-conditioned)
 AP_RESERVE_LD_SPAN = 67  # the profile's reserve is whole at an L/D estimate this far under 1 and none at 1 and over; 0: always whole
 AP_RANGE_BANK_NZ_LD_EXP = 68  # the range bank's load-factor limit x (L/D estimate)^this, for a vehicle of more L/D
-N_AP = 69
+AP_RANGE_BANK_PREDICT_SINK_FPS = 69  # the predicted range bank's early share waits for a sink rate below this (ft/s); 0: never waits
+N_AP = 70

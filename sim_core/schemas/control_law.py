@@ -87,12 +87,17 @@ class Schedule(FileModel):
     profile_reserve_nm: list[Annotated[float, Field(ge=0.0)]] = Field(None, min_length=2,
                                                                         max_length=MAX_SCHEDULE_POINTS)
 
+    # the range bank's predicted part's scale (guidance.range_bank_predictive x this), default
+    # range_bank_scale: the prediction is a ratio, well conditioned where DR_E in nm is not
+    range_bank_predicted_scale: list[Annotated[float, Field(ge=0.0)]] = Field(None, min_length=2,
+                                                                             max_length=MAX_SCHEDULE_POINTS)
+
     @model_validator(mode="after")
     def _one_point_per_velocity(self):
         n = len(self.v_fps)
         for key in ("alpha_ref", "alpha_min", "alpha_max", "slow_gain_scale", "guidance_gain_scale", "skip_lead_s",
                     "skip_bank_scale", "hdot_gain_scale", "cross_range_gain_scale", "guidance_long_gain_scale",
-                    "range_bank_scale", "range_bank_deadband_nm", "profile_reserve_nm"):
+                    "range_bank_scale", "range_bank_deadband_nm", "profile_reserve_nm", "range_bank_predicted_scale"):
             values = getattr(self, key)
             if values is not None and len(values) != n:
                 raise ValueError(f"{key} has {len(values)} points, v_fps {n}")
@@ -149,6 +154,9 @@ class Guidance(FileModel):
     range_bank_predictive: float = param(A.AP_RANGE_BANK_PREDICT, default=0.0, ge=0.0, le=2.0)
     # ... faded out as the profile's range to go falls from twice this to this (the ratio's ill-conditioned end)
     range_bank_predict_min_nm: float = param(A.AP_RANGE_BANK_PREDICT_MIN_FT, nm, default=30.0, gt=0.0)
+    # ... and its share beyond range_bank_scale's (schedule range_bank_predicted_scale) waits for
+    # the first pull-out: none at this sink rate and more, whole from half of it (0: never waits)
+    range_bank_predict_sink_fps: float = param(A.AP_RANGE_BANK_PREDICT_SINK_FPS, default=0.0, ge=0.0, le=2000.0)
     # the schedule's profile_reserve_nm is for a vehicle of less L/D than its tables: whole at an L/D
     # estimate this far under 1, none at 1 and over (0: whole for every vehicle)
     profile_reserve_ld_span: float = param(A.AP_RESERVE_LD_SPAN, default=0.0, ge=0.0, le=1.0)

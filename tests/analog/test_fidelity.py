@@ -32,6 +32,7 @@ def runs(tmp_path_factory):
     law = (ASSETS_DIR / "trfcs.toml").read_text()
     law = re.sub(r"(?m)^k_mu_range_deg_per_nm = .*$", "k_mu_range_deg_per_nm = 0.0", law)
     law = re.sub(r"(?m)^k_mu_range_i_deg_per_nm_s = .*$", "k_mu_range_i_deg_per_nm_s = 0.0", law)
+    law = re.sub(r"(?m)^range_bank_predictive = .*$", "range_bank_predictive = 0.0", law)
     path = tmp_path_factory.mktemp("law") / "trfcs_no_range_bank.toml"
     path.write_text(law)
     return {"ideal": _fly("ideal", False, path), "1965": _fly("1965", False, path), "1965+howe": _fly("1965", True, path)}
