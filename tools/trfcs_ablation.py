@@ -56,6 +56,9 @@ VARIANTS = {
     "no range bank (before the seventh session's range bank)": {"k_mu_range_deg_per_nm": "0.0", "k_mu_range_i_deg_per_nm_s": "0.0",
                                                                 "range_bank_predictive": "0.0"},
     "range bank without its predicted part": {"range_bank_predictive": "0.0"},
+    "predicted range bank off near circular speed (its scale = range_bank_scale)": {
+        "range_bank_predicted_scale": "[1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 0.0, 0.0]"},
+    "predicted range bank near circular speed, not waiting for the pull-out": {"range_bank_predict_sink_fps": "0.0"},
     "range bank limit at k g, not k^3 g (exponent 1)": {"range_bank_nz_ld_exponent": "1.0"},
     "profile reserve for every vehicle (span 0)": {"profile_reserve_ld_span": "0.0"},
     "range bank without its load-factor limit (assets/trfcs_range_bank.toml)": {"range_bank_nz_g": "0.0"},

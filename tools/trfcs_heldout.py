@@ -6,6 +6,8 @@ control-law file, and print climb after the first pull-out, miss, peaks and alph
 60 s (docs/trfcs_design.md's tables). Two workers. Run from the repository root:
 
     python tools/trfcs_heldout.py TRFCS_TOML [STATE,STATE,...] [OUT.json]
+
+A STATE not in the set may be given as GAMMA_DEG/V_FPS[/HEADING_DEG], e.g. -1.35/24480.
 """
 import json
 import sys
@@ -67,6 +69,10 @@ if __name__ == "__main__":
     trfcs = str(Path(sys.argv[1]).resolve())
     only = sys.argv[2].split(",") if len(sys.argv) > 2 and sys.argv[2] else None
     st = states()
+    for label in only or ():
+        if label not in st:  # "GAMMA/V[/HEADING]": a state outside the held-out set
+            values = [float(x) for x in label.split("/")]
+            st[label] = {"initial": dict(zip(("flight_path_deg", "velocity_fps", "heading_deg"), values))}
     names = [n for n in st if not only or n in only]
     with ProcessPoolExecutor(2) as ex:
         res = list(ex.map(fly_metrics, [doc_for(trfcs, st[n]) for n in names]))

@@ -34,8 +34,7 @@ SV_RANGE_BANK_DEADBAND_FT = 12
 SV_PROFILE_RESERVE_FT = 13
 SV_RANGE_BANK_MAX = 14
 SV_RANGE_BANK_FF = 15
-SV_RANGE_BANK_FF_EARLY = 16  # the predicted part's share beyond range_bank_scale's, gated on the sink rate
-N_SV = 17
+N_SV = 16
 # a skip bank keeps the side it is on (a reversal would pass wings level, where the lift climbs);
 # from wings level it takes the guidance's (or the pilot's) side
 SKIP_BANK_SIDE_RAD = math.radians(1.0)
@@ -118,6 +117,17 @@ def guidance_error(error_ft, inp, frozen_index, s):
 
 
 @kernel
+def range_bank_early_gate(climb_fps, sink_fps):
+    """0..1: the share of the predicted range bank beyond range_bank_scale's, none while the
+    vehicle sinks faster than sink_fps, whole from half that sink rate (0: always whole). Near
+    circular speed that share banks a vehicle that skips while it skips; before the first pull-out's
+    bottom a bank only deepens the pull-out and raises the peak Ts."""
+    if sink_fps <= 0.0:
+        return 1.0
+    return clamp(2.0 * (climb_fps + sink_fps) / sink_fps, 0.0, 1.0)
+
+
+@kernel
 def schedule_values(y, w, ap, sched, sv, s):
     """The laws' velocity schedules at the trajectory words' V (held over a digital frame, so the
     machine evaluates them once a frame, not at every analog step), and the range bank's limit and
@@ -145,11 +155,13 @@ def schedule_values(y, w, ap, sched, sv, s):
     predicted = range_bank_predicted(w[Y.W_RTG_FT, s], w[Y.W_DR_ERR_FT, s], sv[SV_PROFILE_RESERVE_FT, s], ld_ratio,
                                      ap[A.AP_RANGE_BANK_PREDICT, s], ap[A.AP_RANGE_BANK_PREDICT_MIN_FT, s])
     # the predicted part's scale (schedule range_bank_predicted_scale): the share range_bank_scale
-    # also gives is always on; what it gives beyond (near circular speed) waits for the pull-out
-    # (bank_command: range_bank_early_gate)
+    # also gives is always on; what it gives beyond (near circular speed) waits for the pull-out's
+    # bottom, read from the words' climb rate (here, once a frame, not in the laws pass: one more
+    # load there and LLVM no longer vectorises it)
     predicted_scale, range_scale = fg1(v, sched[0], sched[14]), sv[SV_RANGE_BANK_SCALE, s]
-    sv[SV_RANGE_BANK_FF, s] = min(predicted_scale, range_scale) * predicted
-    sv[SV_RANGE_BANK_FF_EARLY, s] = max(0.0, predicted_scale - range_scale) * predicted
+    early_gate = range_bank_early_gate(v * math.sin(w[Y.W_GAMMA, s]), ap[A.AP_RANGE_BANK_PREDICT_SINK_FPS, s])
+    sv[SV_RANGE_BANK_FF, s] = (min(predicted_scale, range_scale)
+                               + max(0.0, predicted_scale - range_scale) * early_gate) * predicted
     sv[SV_GLIDE_RATE, s] = equilibrium_glide_rate_per_s(v, ap[A.AP_LD_REF, s], ap[A.AP_VC_FPS, s], ap[A.AP_G0_FPS2, s])
 
 
@@ -245,7 +257,6 @@ def bank_command(y, w, inp, ap, sv, tdot_cmd_excess, climb_fps, s):
     k_range, range_scale, deadband_ft = ap[A.AP_K_MU_RANGE, s], sv[SV_RANGE_BANK_SCALE, s], sv[SV_RANGE_BANK_DEADBAND_FT, s]
     range_integral, reserve_ft = y[Y.Y_RANGE_BANK_I, s], sv[SV_PROFILE_RESERVE_FT, s]
     range_bank_max, range_ff = sv[SV_RANGE_BANK_MAX, s], sv[SV_RANGE_BANK_FF, s]
-    range_ff += sv[SV_RANGE_BANK_FF_EARLY, s] * range_bank_early_gate(climb_fps, ap[A.AP_RANGE_BANK_PREDICT_SINK_FPS, s])
     guidance_ok = int(inp[Y.I_GUIDANCE_FAIL, s]) == Y.GUIDANCE_OK
     heating_past_peak = y[Y.Y_TDOT_LEAD, s] < w[Y.W_TS_R, s] * sv[SV_GLIDE_RATE, s]
     if mode == Y.CONTROL_FIXED:
@@ -319,24 +330,13 @@ def range_bank_side(mu_now, cr_error, k_cr, deadband_ft):
     return side
 
 
-@kernel
-def range_bank_early_gate(climb_fps, sink_fps):
-    """0..1: the share of the predicted range bank beyond range_bank_scale's, none while the
-    vehicle sinks faster than sink_fps, whole from half that sink rate (0: always whole). Near
-    circular speed that share banks a vehicle that skips while it skips; before the first pull-out's
-    bottom a bank only deepens the pull-out and raises the peak Ts."""
-    if sink_fps <= 0.0:
-        return 1.0
-    return clamp(2.0 * (climb_fps + sink_fps) / sink_fps, 0.0, 1.0)
-
-
 @inline_kernel
 def range_bank_integral_rate(y, w, inp, ap, sv, s):
     """d/dt of Y_RANGE_BANK_I: k_i s(V) x the distance long of the profile past the reserve
     (-DR_E - reserve), in the automatic mode only; held inside [-feed-forward, range_bank_max] (no windup: it may
     always come back)."""
     x, k_i, scale, mu_max = y[Y.Y_RANGE_BANK_I, s], ap[A.AP_K_MU_RANGE_I, s], sv[SV_RANGE_BANK_SCALE, s], sv[SV_RANGE_BANK_MAX, s]
-    reserve_ft, range_ff = sv[SV_PROFILE_RESERVE_FT, s], sv[SV_RANGE_BANK_FF, s] + sv[SV_RANGE_BANK_FF_EARLY, s]
+    reserve_ft, range_ff = sv[SV_PROFILE_RESERVE_FT, s], sv[SV_RANGE_BANK_FF, s]
     if int(inp[Y.I_GUIDANCE_FAIL, s]) != Y.GUIDANCE_OK:
         range_ff = 0.0
     mode = int(inp[Y.I_CONTROL_MODE, s])

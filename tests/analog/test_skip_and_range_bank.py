@@ -269,27 +269,9 @@ def test_the_predicted_parts_early_share_waits_for_the_pull_outs_bottom():
     for climb_fps, want in ((-500.0, 0.0), (-350.0, 0.0), (-262.5, 0.5), (-175.0, 1.0), (0.0, 1.0), (300.0, 1.0)):
         assert math.isclose(T.range_bank_early_gate(climb_fps, sink_fps), want, abs_tol=1e-12), climb_fps
     assert T.range_bank_early_gate(-2000.0, 0.0) == 1.0
-    # the bank: the always-on share plus the early share x the gate at the climb rate it is given
-    y, w, ap, inp, sv = _range_arrays(dr_error_nm=0.0)
-    ap[A.AP_K_MU_RANGE, 0] = 0.0  # the predicted part alone
-    ap[A.AP_RANGE_BANK_PREDICT_SINK_FPS, 0] = sink_fps
-    sv[T.SV_RANGE_BANK_FF, 0] = math.radians(10.0)
-    sv[T.SV_RANGE_BANK_FF_EARLY, 0] = math.radians(20.0)
-
-    def bank(climb_fps):
-        return math.degrees(T.bank_command(y, w, inp, ap, sv, 0.0, climb_fps, 0))
-    assert math.isclose(bank(-400.0), 10.0, rel_tol=1e-12)
-    assert math.isclose(bank(-262.5), 20.0, rel_tol=1e-12)
-    assert math.isclose(bank(-100.0), 30.0, rel_tol=1e-12)
-    # the integral may take back the whole of both (its rate stops at minus their sum)
-    y[Y.Y_RANGE_BANK_I, 0] = math.radians(-30.0)
-    w[Y.W_DR_ERR_FT, 0] = 5.0 * FT_PER_NM
-    assert T.range_bank_integral_rate(y, w, inp, ap, sv, 0) == 0.0
-    y[Y.Y_RANGE_BANK_I, 0] = math.radians(-29.0)
-    assert T.range_bank_integral_rate(y, w, inp, ap, sv, 0) < 0.0
 
 
-def test_the_predicted_scale_splits_into_the_range_banks_share_and_the_early_share():
+def test_the_predicted_scale_splits_into_the_range_banks_share_and_the_gated_early_share():
     from sim_core.machine import load_trfcs  # noqa: PLC0415
 
     _, table, _ = load_trfcs("trfcs")
@@ -298,11 +280,15 @@ def test_the_predicted_scale_splits_into_the_range_banks_share_and_the_early_sha
     ap[A.AP_RANGE_BANK_PREDICT, 0] = 1.0
     ap[A.AP_RANGE_BANK_PREDICT_MIN_FT, 0] = 30.0 * FT_PER_NM
     ap[A.AP_RESERVE_LD_SPAN, 0] = 0.05  # the shipped span: no reserve for a vehicle of more L/D
+    ap[A.AP_RANGE_BANK_PREDICT_SINK_FPS, 0] = 350.0
     w[Y.W_RTG_FT, 0] = 3000.0 * FT_PER_NM
     whole = math.acos(1.0 / 1.1)  # on the profile (DR_E = 0, no reserve at this L/D)
-    # the shipped schedules: range_bank_scale 1 to 20,000 ft/s and 0 from 23,000; the predicted scale 1 throughout
+    # the shipped schedules: range_bank_scale 1 to 20,000 ft/s and 0 from 23,000, the predicted scale
+    # 1 throughout; the early share (predicted - range_bank_scale) x the gate at the words' climb rate
     for v_fps, always, early in ((14000.0, 1.0, 0.0), (21500.0, 0.5, 0.5), (24000.0, 0.0, 1.0)):
-        w[Y.W_V_FPS, 0] = v_fps
-        T.schedule_values(y, w, ap, table, sv, 0)
-        assert math.isclose(sv[T.SV_RANGE_BANK_FF, 0], always * whole, rel_tol=1e-9, abs_tol=1e-15), v_fps
-        assert math.isclose(sv[T.SV_RANGE_BANK_FF_EARLY, 0], early * whole, rel_tol=1e-9, abs_tol=1e-15), v_fps
+        for climb_fps, gate in ((0.0, 1.0), (-262.5, 0.5), (-400.0, 0.0)):
+            w[Y.W_V_FPS, 0] = v_fps
+            w[Y.W_GAMMA, 0] = math.asin(climb_fps / v_fps)
+            T.schedule_values(y, w, ap, table, sv, 0)
+            want = (always + early * gate) * whole
+            assert math.isclose(sv[T.SV_RANGE_BANK_FF, 0], want, rel_tol=1e-9, abs_tol=1e-15), (v_fps, climb_fps)
