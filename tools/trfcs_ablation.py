@@ -30,7 +30,9 @@ VARIANTS = {
     "no skip path (k_ph = 0)": {"k_alpha_tdot_slow_deg_per_R_s": "0.0"},
     "no skip-path lead (issue 11)": {"skip_lead_s": "[0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]"},
     "skip-path lead 4 s": {"skip_lead_s": "[0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 4.0, 4.0]"},
-    "skip bank on (100 deg per R/s)": {"k_mu_skip_deg_per_R_s": "100.0"},
+    "no skip bank (before the ninth session)": {"k_mu_skip_deg_per_R_s": "0.0", "k_mu_skip_hdot_deg_per_fps": "0.0",
+                                                "skip_bank_sink_fps": "0.0", "skip_bank_side_nm": "0.0"},
+    "skip bank at 100 deg per R/s": {"k_mu_skip_deg_per_R_s": "100.0"},
     "pull-out hdot term on (0.3 deg per ft/s)": {"k_alpha_hdot_deg_per_fps": "0.3"},
     "skip bank and hdot term on, floor 12 deg near circular speed, k_dr 0.012 (trfcs_skip_bank.toml)": {
         "k_mu_skip_deg_per_R_s": "100.0", "k_alpha_hdot_deg_per_fps": "0.3", "k_dr_R_s_per_nm": "0.012",

@@ -304,8 +304,10 @@ def bank_command(y, w, inp, ap, sv, tdot_cmd_excess, climb_fps, s):
     # end read without the heating's lag, so the bank, rate-limited, is in place as the climb begins.
     # It waits for the heating's peak (the short-filtered trajectory rate below its reference): a
     # bank before it would deepen the pull-out and raise the peak temperature)
-    climb_term = k_skip_hdot * max(0.0, climb_fps + sink_fps) if heating_past_peak else 0.0
-    skip = skip_scale * (k_skip * max(0.0, -tdot_cmd_excess) + climb_term)
+    # (both terms wait for the heating's peak: before the pull-out the heating's deficit is the thin
+    # air's, not a skip, and a bank there only deepens the pull-out)
+    climb_term = k_skip_hdot * max(0.0, climb_fps + sink_fps)
+    skip = skip_scale * (k_skip * max(0.0, -tdot_cmd_excess) + climb_term) if heating_past_peak else 0.0
     if skip > abs(wanted):
         side = mu_now if abs(mu_now) > SKIP_BANK_SIDE_RAD else wanted
         # with a cross-range deadband the skip bank spends no cross range the guidance did not ask

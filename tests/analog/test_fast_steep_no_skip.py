@@ -1,6 +1,8 @@
 """No skip at the fast, steep corner of the entry corridor (issue 11; docs/trfcs_design.md, "The
 fast, steep corner"): near circular speed the lift at the alpha floor is more than the vehicle
-needs, and the shipped law climbs 1,000-12,700 ft after its first pull-out from these states.
+needs, and the shipped law climbs 1,000-12,700 ft after its first pull-out from these states
+(since the ninth session, with its own skip bank, 1,200-1,650 ft: docs/trfcs_design.md, "The
+skip bank with the predicted range bank").
 The skip-bank law (CANDIDATE below) banks that lift sideways, from the end of the pull-out on,
 on the side that closes the cross-range error.
 

@@ -77,10 +77,13 @@ def test_a_1_ms_analog_step_flies_the_entry_of_the_default_step():
     # default step's (1/1280 s) by no more than the integration error does: halving the default
     # step moved it by 45 ft, 0.73 R, 0.82 deg of alpha before issue 11; with the skip-path lead
     # (a 0.3 s filter inside the skip loop) the half step moves the altitude by 117 ft and the 1 ms
-    # step by 118 ft, and the speed by 6.1 and 6.0 ft/s. Bound: twice the half-step change, and
-    # absolute figures of that size.
+    # step by 118 ft, and the speed by 6.1 and 6.0 ft/s. With the skip bank on (ninth session: it
+    # banks from the heating's small deficit after the pull-out, so a step's difference moves when
+    # it begins) the half step moves the altitude by 150 ft, Ts by 2.5 R, alpha by 0.77 deg, the
+    # speed by 4.2 ft/s; the 1 ms step by 148 ft, 2.5 R, 0.92 deg, 4.0 ft/s. Bound: twice the
+    # half-step change, and absolute figures of that size (Ts: 4 R, 0.1 % of the peak).
     default, one_ms, half = _fly_step(1.0 / 1280.0), _fly_step(0.001), _fly_step(1.0 / 2560.0)
-    for channel, bound in (("h_ft", 250.0), ("Ts_R", 2.0), ("alpha_deg", 2.0), ("v_fps", 12.0)):
+    for channel, bound in (("h_ft", 250.0), ("Ts_R", 4.0), ("alpha_deg", 2.0), ("v_fps", 12.0)):
         step_error = _max_diff(half, default, channel)
         change = _max_diff(one_ms, default, channel)
         assert change < max(2.0 * step_error, 1e-9) and change < bound, (channel, change, step_error)

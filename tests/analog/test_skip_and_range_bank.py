@@ -31,6 +31,7 @@ def _arrays(gamma_deg=0.0):
     ap[A.AP_MU_MIN_LIMIT, 0] = math.radians(15.0)
     inp[Y.I_CONTROL_MODE, 0] = Y.CONTROL_AUTO
     sv[T.SV_SKIP_BANK, 0] = 1.0
+    y[Y.Y_TDOT_LEAD, 0] = -1.0  # past the heating's peak (below Ts h(V) = 0 here): the skip bank may act
     return y, w, ap, inp, sv
 
 
@@ -67,6 +68,17 @@ def test_the_skip_banks_climb_term_counts_from_its_sink_rate_once_the_heating_ha
     assert math.isclose(_bank_deg(y, w, inp, ap, sv, 0.0), 20.0, rel_tol=1e-9)
     ap[A.AP_SKIP_SINK_FPS, 0] = 0.0  # counted from level flight: sinking, nothing
     assert _bank_deg(y, w, inp, ap, sv, 0.0) == 0.0
+
+
+def test_the_skip_banks_deficit_term_also_waits_for_the_heatings_peak():
+    # level, 0.3 R/s of heating below the reference: 100 deg per R/s x 0.3 once past the peak, none before
+    y, w, ap, inp, sv = _arrays(0.0)
+    w[Y.W_TS_R, 0] = 3500.0
+    sv[T.SV_GLIDE_RATE, 0] = -1.0e-4  # the reference: -0.35 R/s
+    y[Y.Y_TDOT_LEAD, 0] = 0.5  # the heating still rising (the top of the entry: the thin air's deficit)
+    assert _bank_deg(y, w, inp, ap, sv, 0.3) == 0.0
+    y[Y.Y_TDOT_LEAD, 0] = -1.0
+    assert math.isclose(_bank_deg(y, w, inp, ap, sv, 0.3), 30.0, rel_tol=1e-9)
 
 
 
