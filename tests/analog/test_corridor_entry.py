@@ -5,7 +5,8 @@ the same state (which skips from each of these), a smooth glide, peaks nearly in
 the state and inside the bounds, and the target reached where the footprint holds it.
 
 What the design does not yet meet across the whole box (faster, steeper states still climb
-2,800-10,800 ft; docs/trfcs_design.md "Across the corridor") is not asserted here."""
+1,100-2,200 ft with the skip bank; docs/trfcs_design.md "The skip bank with the predicted range
+bank") is not asserted here."""
 
 import copy
 
