@@ -1,9 +1,9 @@
 """A sample of the issue's corridor Monte Carlo (assets/sweeps/monte_carlo_corridor.toml: C_L and
 C_D +-10 %, density +-15 %, the nominal's initial-state and sensor dispersions), flown as the sweep
 flies it, through the hybrid fan: its first 32 runs with the shipped TRFCS. The whole 1,000 takes
-4 min on 2 cores (`python run_sim.py sweep monte_carlo_corridor --out DIR --workers 2`; its figures
-in docs/trfcs_design.md, "The predicted range bank"); the sample checks the same claims on what a
-test can afford."""
+2 min on 2 cores with the kernels cached (`python run_sim.py sweep monte_carlo_corridor --out DIR
+--workers 2`; its figures in docs/trfcs_design.md, "The skip bank with the predicted range bank");
+the sample checks the same claims on what a test can afford."""
 
 import numpy as np
 import pytest
