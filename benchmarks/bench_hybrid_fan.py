@@ -130,7 +130,7 @@ def pass_profile(scenarios, reps=400):
                 for s in range(n):
                     if which == 9:
                         K.frame_words(s, 100.0, X[s], U[s], P[s], DWORK[s], DAUX[s], h0, dh, cols, fg2_x, fg2_p, fg2_y,
-                                      PROF[s, 0], PROF[s, 1], PROF[s, 2], ROWS[s], Yf, W, AP, sched, SV, bits)
+                                      PROF[s, 0], PROF[s, 1], PROF[s, 2], ROWS[s], Yf, W, INP, AP, sched, SV, bits)
                     elif which == 10:
                         K.telemetry_row(s, 1, ATT[0, s], Yf, W, F, FP, INP, AP, sched, ta, td, DOS, jm, jf, Cf, DYNOW,
                                         OUT, fg1_x, fg1_y, fg2_x, fg2_p, fg2_y, ROWS[s], 2.0)

@@ -353,7 +353,7 @@ def fly_fan_kernel(tick, end_tick, mc, A, X, U, P, DWORK, DAUX, ROWS, LAST, PROF
             for s in range(n):
                 row = ROWS[s]
                 frame_words(s, t_s, X[s], U[s], P[s], DWORK[s], DAUX[s], atm_h0_ft, atm_dh_ft, atm_columns, fg2_x,
-                            fg2_p, fg2_y, PROF[s, 0], PROF[s, 1], PROF[s, 2], row, Yf, W, AP, sched, SV, bits)
+                            fg2_p, fg2_y, PROF[s, 0], PROF[s, 1], PROF[s, 2], row, Yf, W, INP, AP, sched, SV, bits)
                 att = analog_attitude(Yf, Cf, s)
                 ADA[0, s], ADA[1, s], ADA[2, s] = att[0], att[1], att[2]
                 done[s] = 0

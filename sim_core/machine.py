@@ -78,7 +78,8 @@ def load_trfcs(name="trfcs"):
                       sched.range_bank_scale or zeros,
                       [x * FT_PER_NM for x in sched.range_bank_deadband_nm or [RANGE_BANK_DEADBAND_NM] * len(sched.v_fps)],
                       [x * FT_PER_NM for x in sched.profile_reserve_nm or zeros],
-                      sched.range_bank_predicted_scale or sched.range_bank_scale or zeros],
+                      sched.range_bank_predicted_scale or sched.range_bank_scale or zeros,
+                      sched.guidance_alpha_scale or sched.slow_gain_scale or ones],
                      dtype=float)
     return values, np.ascontiguousarray(table), law.jets.pwm_period_s
 

@@ -227,13 +227,13 @@ def jet_duties(y, w, out, ap, dos, s):
 
 @kernel
 def frame_words(s, t_s, x, u, p, dwork, daux, atm_h0_ft, atm_dh_ft, atm_columns, fg2_x, fg2_p, fg2_y,
-                profile_v_fps, profile_rtg_ft, profile_crtg_ft, row, y, w, ap, sched, sv, bits):
+                profile_v_fps, profile_rtg_ft, profile_crtg_ft, row, y, w, inp, ap, sched, sv, bits):
     """The start of a digital frame for run s: its digital channels into row, the trajectory words
     (D-A), the pitch law's schedules at their V, and gamma, sigma handed to the analog."""
     translational_derivatives(x, u, p, atm_h0_ft, atm_dh_ft, atm_columns, fg2_x, fg2_p, fg2_y, dwork[5], daux)
     fill_digital_channels(row, x, u, p, t_s, daux, profile_v_fps, profile_rtg_ft, profile_crtg_ft)
     trajectory_words_at(x, p, daux, row, w, bits, s)
-    schedule_values(y, w, ap, sched, sv, s)
+    schedule_values(y, w, inp, ap, sched, sv, s)
     y[Y.Y_GAMMA, s] = w[Y.W_GAMMA, s]
     y[Y.Y_SIGMA, s] = w[Y.W_SIGMA, s]
 
@@ -444,7 +444,7 @@ def run_machine(tick, end_tick, mc, x, u, p, dwork, daux, atm_h0_ft, atm_dh_ft, 
     dy_now = np.empty((Y.N_Y, 1))  # scratch for the telemetry instant's outputs (allocated once a call)
     sv = np.empty((N_SV, 1))  # the pitch law's velocity schedules: they change only with the words
     jet_table = jet_torque_table(jet_moments, jet_flow)
-    schedule_values(y2, w2, ap2, sched, sv, 0)
+    schedule_values(y2, w2, inp2, ap2, sched, sv, 0)
     fg_phase = tick % fg_ticks  # tick % fg_ticks and tick % pwm_ticks, kept as counters
     pwm_phase = tick % pwm_ticks
     n = first_row
@@ -457,7 +457,7 @@ def run_machine(tick, end_tick, mc, x, u, p, dwork, daux, atm_h0_ft, atm_dh_ft, 
             dos[D_NEXT_FRAME_TICK] = tick + frame_ticks
             row = scratch
             frame_words(0, tick / TICKS_PER_S, x, u, p, dwork, daux, atm_h0_ft, atm_dh_ft, atm_columns, fg2_x, fg2_p,
-                        fg2_y, profile_v_fps, profile_rtg_ft, profile_crtg_ft, row, y2, w2, ap2, sched, sv, bits)
+                        fg2_y, profile_v_fps, profile_rtg_ft, profile_crtg_ft, row, y2, w2, inp2, ap2, sched, sv, bits)
             att = analog_attitude(y2, c2, 0)
             alpha, beta, mu = att[0], att[1], att[2]
             if telemetry_due:

@@ -47,6 +47,8 @@ VARIANTS = {
     "pitch jets only below 10 psf (before issue 11)": {"pitch_qbar_max_psf": "10.0"},
     "skip path filter 3 s": {"tdot_slow_filter_tau_s": "3.0"},
     "skip gain not cut at low V": {"slow_gain_scale": "[1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0]"},
+    "skip damper cut as the guidance is (slow_gain_scale = guidance_alpha_scale, before the ninth session)": {
+        "slow_gain_scale": "[0.1, 0.1, 0.2, 0.3, 0.5, 0.7, 1.0, 1.0, 1.0, 1.0]"},
     "alpha floor 28 deg": {"alpha_min": "[10.0, 10.0, 14.0, 18.0, 22.0, 25.0, 28.0, 28.0, 28.0, 28.0]"},
     "alpha ceiling 65 deg": {"alpha_max": "[30.0, 30.0, 35.0, 42.0, 48.0, 52.0, 60.0, 65.0, 65.0, 65.0]"},
     "no qbar limiter": {"k_qbar_deg_per_psf": "0.0"},

@@ -282,7 +282,7 @@ def analog_derivatives(y, w, f, inp, ap, sched, trim_alpha_deg, trim_de_deg, jet
     att = analog_attitude(y, c, s)
     nz_g = analog_rates(y, w, f, inp, ap, jets_mask, jet_moments, jet_flow, c, att, dy, out, s)
     sv = np.empty((N_SV, y.shape[1]))
-    schedule_values(y, w, ap, sched, sv, s)
+    schedule_values(y, w, inp, ap, sched, sv, s)
     climb_fps = climb_rate_fps(w, att[ATT_SIN_GAMMA], s)
     alpha_cmd, excess = pitch_command(y, w, inp, ap, sv, nz_g, climb_fps, s)  # eq. 56
     mu_wanted = bank_command(y, w, inp, ap, sv, excess, climb_fps, s)  # eq. 59

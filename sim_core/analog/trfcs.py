@@ -34,7 +34,8 @@ SV_RANGE_BANK_DEADBAND_FT = 12
 SV_PROFILE_RESERVE_FT = 13
 SV_RANGE_BANK_MAX = 14
 SV_RANGE_BANK_FF = 15
-N_SV = 16
+SV_GUIDANCE_ALPHA = 16  # rad: the down-range loop's (or the pilot's) bias through the slow path, held over a frame
+N_SV = 17
 # a skip bank keeps the side it is on (a reversal would pass wings level, where the lift climbs);
 # from wings level it takes the guidance's (or the pilot's) side
 SKIP_BANK_SIDE_RAD = math.radians(1.0)
@@ -128,7 +129,48 @@ def range_bank_early_gate(climb_fps, sink_fps):
 
 
 @kernel
-def schedule_values(y, w, ap, sched, sv, s):
+def tdot_command_bias(w, inp, ap, sv, s):
+    """R/s: the temperature-rate command's bias, the down-range loop's in the automatic mode (its
+    two sides scheduled with V, aimed a reserve long of the profile), the pilot's in the manual,
+    faded near the Ts limit and the qbar limiter's onset. ``sv`` holds the frame's schedules
+    (schedule_values fills it before this is called)."""
+    mode = int(inp[Y.I_CONTROL_MODE, s])
+    manual_bias = inp[Y.I_TDOT_CMD_R_S, s]
+    guidance_scale, long_scale, reserve_ft = sv[SV_GUIDANCE_SCALE, s], sv[SV_GUIDANCE_LONG_SCALE, s], sv[SV_PROFILE_RESERVE_FT, s]
+    dr_error = guidance_error(w[Y.W_DR_ERR_FT, s], inp, Y.I_FROZEN_DR_FT, s)
+    ts, qbar = w[Y.W_TS_R, s], w[Y.W_QBAR_PSF, s]
+    k_dr, bias_max, ts_limit = ap[A.AP_K_DR, s], ap[A.AP_TDOT_BIAS_MAX, s], ap[A.AP_TS_GUIDANCE_LIMIT_R, s]
+    ts_fade, qbar_fade = ap[A.AP_TS_GUIDANCE_FADE_R, s], ap[A.AP_QBAR_GUIDANCE_FADE_PSF, s]
+    qbar_limit = ap[A.AP_QBAR_LIMIT_PSF, s]
+    if mode == Y.CONTROL_FIXED:
+        return 0.0
+    if mode == Y.CONTROL_AUTO:
+        # the down-range loop is scheduled with V: the entry's first pull-out belongs to the
+        # temperature-rate loop alone. Its two sides have schedules of their own: short of the
+        # profile (DR_E > 0) the bias lowers alpha toward the best L/D and the vehicle sinks, which
+        # is safe as soon as the pull-out is over; long of it the bias raises alpha, and near
+        # circular speed the extra lift climbs (a skip), so that side comes in later
+        # it aims a reserve long of the nominal's profile (schedule profile_reserve_nm), as the
+        # range bank does
+        aim_error = dr_error + reserve_ft
+        scale = guidance_scale if aim_error >= 0.0 else long_scale
+        bias = clamp(k_dr * scale * aim_error, -bias_max, bias_max)
+    else:
+        bias = manual_bias
+    if bias > 0.0:
+        # near the temperature limit the guidance (or the pilot) may slow the heating, not hasten
+        # it: the allowance fades over the ts_fade R below the limit, so alpha sees no step
+        bias *= clamp((ts_limit - ts) / ts_fade, 0.0, 1.0)
+        # likewise below the dynamic-pressure limiter's onset: a bias that asks for a dive there
+        # only drives the vehicle into the limiter, which then must fight it (the peak qbar
+        # overshoots the limit by what the bias is worth)
+        if qbar_fade > 0.0:
+            bias *= clamp((qbar_limit - qbar) / qbar_fade, 0.0, 1.0)
+    return bias
+
+
+@kernel
+def schedule_values(y, w, inp, ap, sched, sv, s):
     """The laws' velocity schedules at the trajectory words' V (held over a digital frame, so the
     machine evaluates them once a frame, not at every analog step), and the range bank's limit and
     feed-forward at the L/D estimate of the frame's start (it moves over tens of seconds)."""
@@ -163,6 +205,9 @@ def schedule_values(y, w, ap, sched, sv, s):
     sv[SV_RANGE_BANK_FF, s] = (min(predicted_scale, range_scale)
                                + max(0.0, predicted_scale - range_scale) * early_gate) * predicted
     sv[SV_GLIDE_RATE, s] = equilibrium_glide_rate_per_s(v, ap[A.AP_LD_REF, s], ap[A.AP_VC_FPS, s], ap[A.AP_G0_FPS2, s])
+    # the temperature-rate command's bias reads only the words, the inputs and the schedules: it is
+    # held over a frame as they are, so the laws pass does not recompute it at every analog step
+    sv[SV_GUIDANCE_ALPHA, s] = ap[A.AP_K_ALPHA_TDOT_SLOW, s] * fg1(v, sched[0], sched[15]) * tdot_command_bias(w, inp, ap, sv, s)
 
 
 @inline_kernel
@@ -180,16 +225,12 @@ def pitch_command(y, w, inp, ap, sv, nz_g, climb_fps, s):
     # every array is read before the first branch or return: numba then prunes the reference
     # counting of the arguments (two atomic operations per array and call, every analog step)
     alpha_ref, alpha_min, alpha_max = sv[SV_ALPHA_REF, s], sv[SV_ALPHA_MIN, s], sv[SV_ALPHA_MAX, s]
-    slow_scale, guidance_scale, glide_rate = sv[SV_SLOW_SCALE, s], sv[SV_GUIDANCE_SCALE, s], sv[SV_GLIDE_RATE, s]
-    long_scale, reserve_ft = sv[SV_GUIDANCE_LONG_SCALE, s], sv[SV_PROFILE_RESERVE_FT, s]
+    slow_scale, glide_rate, guidance_alpha = sv[SV_SLOW_SCALE, s], sv[SV_GLIDE_RATE, s], sv[SV_GUIDANCE_ALPHA, s]
     mode = int(inp[Y.I_CONTROL_MODE, s])
-    fixed_alpha, manual_bias = inp[Y.I_FIXED_ALPHA, s], inp[Y.I_TDOT_CMD_R_S, s]
-    dr_error = guidance_error(w[Y.W_DR_ERR_FT, s], inp, Y.I_FROZEN_DR_FT, s)
+    fixed_alpha = inp[Y.I_FIXED_ALPHA, s]
     ts, qbar = w[Y.W_TS_R, s], w[Y.W_QBAR_PSF, s]
     tdot_f, tdot_s, q = y[Y.Y_TDOT_F, s], y[Y.Y_TDOT_S, s], y[Y.Y_Q, s]
     lead_s, tdot_lead, tau_slow = sv[SV_SKIP_LEAD, s], y[Y.Y_TDOT_LEAD, s], ap[A.AP_TAU_TDOT_SLOW_S, s]
-    k_dr, bias_max, ts_limit = ap[A.AP_K_DR, s], ap[A.AP_TDOT_BIAS_MAX, s], ap[A.AP_TS_GUIDANCE_LIMIT_R, s]
-    ts_fade, qbar_fade = ap[A.AP_TS_GUIDANCE_FADE_R, s], ap[A.AP_QBAR_GUIDANCE_FADE_PSF, s]
     k_fast, k_slow, k_q = ap[A.AP_K_ALPHA_TDOT, s], ap[A.AP_K_ALPHA_TDOT_SLOW, s], ap[A.AP_K_ALPHA_Q, s]
     qbar_limit, k_qbar = ap[A.AP_QBAR_LIMIT_PSF, s], ap[A.AP_K_QBAR, s]
     nz_limit, k_nz = ap[A.AP_NZ_LIMIT_G, s], ap[A.AP_K_NZ, s]
@@ -197,35 +238,16 @@ def pitch_command(y, w, inp, ap, sv, nz_g, climb_fps, s):
     if mode == Y.CONTROL_FIXED:
         return fixed_alpha, 0.0
     tdot_ref = ts * glide_rate
-    if mode == Y.CONTROL_AUTO:
-        # the down-range loop is scheduled with V: the entry's first pull-out belongs to the
-        # temperature-rate loop alone. Its two sides have schedules of their own: short of the
-        # profile (DR_E > 0) the bias lowers alpha toward the best L/D and the vehicle sinks, which
-        # is safe as soon as the pull-out is over; long of it the bias raises alpha, and near
-        # circular speed the extra lift climbs (a skip), so that side comes in later
-        # it aims a reserve long of the nominal's profile (schedule profile_reserve_nm), as the
-        # range bank does
-        aim_error = dr_error + reserve_ft
-        scale = guidance_scale if aim_error >= 0.0 else long_scale
-        bias = clamp(k_dr * scale * aim_error, -bias_max, bias_max)
-    else:
-        bias = manual_bias
-    if bias > 0.0:
-        # near the temperature limit the guidance (or the pilot) may slow the heating, not hasten
-        # it: the allowance fades over the ts_fade R below the limit, so alpha sees no step
-        bias *= clamp((ts_limit - ts) / ts_fade, 0.0, 1.0)
-        # likewise below the dynamic-pressure limiter's onset: a bias that asks for a dive there
-        # only drives the vehicle into the limiter, which then must fight it (the peak qbar
-        # overshoots the limit by what the bias is worth)
-        if qbar_fade > 0.0:
-            bias *= clamp((qbar_limit - qbar) / qbar_fade, 0.0, 1.0)
     # the skip path's lead (scheduled in V: the first pull-out only): the slow filter's rate of
     # change, estimated from a short filter of the same signal, undoes part of its 15 s lag, so
     # alpha comes off the ceiling as the pull-out nears, not after the climb has begun
-    excess = tdot_s + lead_s * (tdot_lead - tdot_s) / tau_slow - (tdot_ref + bias)
+    excess = tdot_s + lead_s * (tdot_lead - tdot_s) / tau_slow - tdot_ref
     # two paths from the one sensor: the band-passed rate carries alpha-dot (eq. 53) and damps the
-    # short period; the slowly filtered rate follows the sink rate and damps the skip
-    alpha_cmd = alpha_ref + k_fast * (tdot_f - tdot_s) + k_slow * slow_scale * excess - k_q * q
+    # short period; the slowly filtered rate follows the sink rate and damps the skip. The
+    # command's bias (tdot_command_bias: the guidance's or the pilot's) goes through the slow
+    # path's gain with a schedule of its own (guidance_alpha_scale), so it raises the command by
+    # what it lowers alpha
+    alpha_cmd = alpha_ref + k_fast * (tdot_f - tdot_s) + k_slow * slow_scale * excess - guidance_alpha - k_q * q
     # the pull-out's rate term (scheduled in V): the sink rate itself, without the skip path's
     # 15 s lag, so alpha comes down as the fall is arrested, not after the climb has begun
     alpha_cmd -= k_hdot * hdot_scale * climb_fps

@@ -92,12 +92,20 @@ class Schedule(FileModel):
     range_bank_predicted_scale: list[Annotated[float, Field(ge=0.0)]] = Field(None, min_length=2,
                                                                              max_length=MAX_SCHEDULE_POINTS)
 
+    # the down-range loop's alpha authority: its bias (R/s) acts on alpha through the slow path's
+    # gain x this, default slow_gain_scale (the skip damper's scale: one schedule for both before the
+    # ninth session); apart, the damper can be cut where it rings without taking the guidance's
+    # authority with it
+    guidance_alpha_scale: list[Annotated[float, Field(ge=0.0)]] = Field(None, min_length=2,
+                                                                       max_length=MAX_SCHEDULE_POINTS)
+
     @model_validator(mode="after")
     def _one_point_per_velocity(self):
         n = len(self.v_fps)
         for key in ("alpha_ref", "alpha_min", "alpha_max", "slow_gain_scale", "guidance_gain_scale", "skip_lead_s",
                     "skip_bank_scale", "hdot_gain_scale", "cross_range_gain_scale", "guidance_long_gain_scale",
-                    "range_bank_scale", "range_bank_deadband_nm", "profile_reserve_nm", "range_bank_predicted_scale"):
+                    "range_bank_scale", "range_bank_deadband_nm", "profile_reserve_nm", "range_bank_predicted_scale",
+                    "guidance_alpha_scale"):
             values = getattr(self, key)
             if values is not None and len(values) != n:
                 raise ValueError(f"{key} has {len(values)} points, v_fps {n}")

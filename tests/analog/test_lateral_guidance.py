@@ -76,7 +76,7 @@ def test_the_schedule_is_the_files_curve_against_speed():
     y, w, inp, ap, sv = _arrays(0.0, 0.0)
     for v_fps in (2000.0, 9500.0, 15500.0, 21000.0, 23500.0, 24200.0):
         w[Y.W_V_FPS, 0] = v_fps
-        T.schedule_values(y, w, ap, table, sv, 0)
+        T.schedule_values(y, w, inp, ap, table, sv, 0)
         expected = np.interp(v_fps, sched_doc["v_fps"], sched_doc["cross_range_gain_scale"])
         assert math.isclose(sv[T.SV_CR_GAIN_SCALE, 0], expected, rel_tol=1e-12, abs_tol=1e-15), v_fps
 
@@ -89,7 +89,7 @@ def test_a_file_without_the_schedule_keeps_the_constant_gain(tmp_path):
     _, table, _ = load_trfcs(str(law))
     y, w, inp, ap, sv = _arrays(0.0, 0.0)
     w[Y.W_V_FPS, 0] = 24000.0
-    T.schedule_values(y, w, ap, table, sv, 0)
+    T.schedule_values(y, w, inp, ap, table, sv, 0)
     assert sv[T.SV_CR_GAIN_SCALE, 0] == 1.0
 
 

@@ -265,13 +265,13 @@ def test_the_reserve_is_whole_for_a_vehicle_of_less_ld_and_none_for_the_others()
     reserve = {}
     for k in (0.85, 0.9, 0.95, 1.0, 1.1):
         y[Y.Y_LD_RATIO, 0] = k
-        T.schedule_values(y, w, ap, table, sv, 0)
+        T.schedule_values(y, w, inp, ap, table, sv, 0)
         reserve[k] = sv[T.SV_PROFILE_RESERVE_FT, 0]
     assert reserve[0.85] > 0.0 and math.isclose(reserve[0.85], reserve[0.9], rel_tol=1e-12)
     assert math.isclose(reserve[0.95], 0.5 * reserve[0.9], rel_tol=1e-9)
     assert reserve[1.0] == reserve[1.1] == 0.0
     ap[A.AP_RESERVE_LD_SPAN, 0] = 0.0  # no span: whole for every vehicle
-    T.schedule_values(y, w, ap, table, sv, 0)
+    T.schedule_values(y, w, inp, ap, table, sv, 0)
     assert sv[T.SV_PROFILE_RESERVE_FT, 0] == reserve[0.85]
 
 
@@ -301,6 +301,6 @@ def test_the_predicted_scale_splits_into_the_range_banks_share_and_the_gated_ear
         for climb_fps, gate in ((0.0, 1.0), (-262.5, 0.5), (-400.0, 0.0)):
             w[Y.W_V_FPS, 0] = v_fps
             w[Y.W_GAMMA, 0] = math.asin(climb_fps / v_fps)
-            T.schedule_values(y, w, ap, table, sv, 0)
+            T.schedule_values(y, w, inp, ap, table, sv, 0)
             want = (always + early * gate) * whole
             assert math.isclose(sv[T.SV_RANGE_BANK_FF, 0], want, rel_tol=1e-9, abs_tol=1e-15), (v_fps, climb_fps)
