@@ -36,6 +36,7 @@ def _arrays(v_fps, dr_nm, mode=Y.CONTROL_AUTO):
     ap[A.AP_QBAR_LIMIT_PSF, 0] = 120.0
     ap[A.AP_RESERVE_LD_SPAN, 0] = 0.05
     ap[A.AP_NZ_LIMIT_G, 0] = 10.0
+    ap[A.AP_TAU_TDOT_SLOW_S, 0] = 15.0
     y[Y.Y_LD_RATIO, 0] = 1.0  # no reserve: the bias is the error's alone
     inp[Y.I_CONTROL_MODE, 0] = mode
     return y, w, ap, inp, sv
