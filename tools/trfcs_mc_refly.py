@@ -12,27 +12,26 @@ in two processes. Run from the repository root:
 import csv
 import json
 import sys
-import tomllib
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from sim_core.scenario import resolve_scenario_path  # noqa: E402
 from sim_core.studies.entry_claims import fly_metrics_many  # noqa: E402
+from tools.trfcs_heldout import doc_for  # noqa: E402
 
 SECTIONS = ("initial", "dispersion")  # the columns a Monte Carlo over the scenario keys varies
 
 
-def doc_for(trfcs, row):
-    doc = tomllib.loads(resolve_scenario_path("nominal").read_text())
-    doc["control"]["trfcs"] = trfcs
+def change_of(row):
+    """The scenario sections a results.csv row changed from `nominal`."""
+    change = {}
     for column, value in row.items():
         section, _, key = column.partition(".")
         if section in SECTIONS and key:
-            doc.setdefault(section, {})[key] = float(value)
-    return doc
+            change.setdefault(section, {})[key] = float(value)
+    return change
 
 
 def main():
@@ -41,7 +40,7 @@ def main():
     if len(sys.argv) > 3 and sys.argv[3]:
         first, last = (int(x) for x in sys.argv[3].split("-"))
         rows = rows[first:last]
-    docs = [doc_for(trfcs, r) for r in rows]
+    docs = [doc_for(trfcs, change_of(r)) for r in rows]
     with ProcessPoolExecutor(2) as pool:
         halves = list(pool.map(fly_metrics_many, [docs[0::2], docs[1::2]]))
     res = [None] * len(docs)

@@ -323,11 +323,10 @@ def bank_command(y, w, inp, ap, sv, tdot_cmd_excess, climb_fps, s):
     # size is at least k_skip s(V) times the heating's deficit, on the side the guidance (or the
     # pilot) asks for, and once banked it keeps that side
     # (optionally also k_skip_hdot per ft/s of climb, counted from a sink of sink_fps: the pull-out's
-    # end read without the heating's lag, so the bank, rate-limited, is in place as the climb begins.
-    # It waits for the heating's peak (the short-filtered trajectory rate below its reference): a
-    # bank before it would deepen the pull-out and raise the peak temperature)
-    # (both terms wait for the heating's peak: before the pull-out the heating's deficit is the thin
-    # air's, not a skip, and a bank there only deepens the pull-out)
+    # end read without the heating's lag, so the bank, rate-limited, is in place as the climb begins.)
+    # Both terms wait for the heating's peak (the short-filtered trajectory rate below its
+    # reference): before it the heating's deficit is the thin air's, not a skip, and a bank would
+    # deepen the pull-out and raise the peak temperature
     climb_term = k_skip_hdot * max(0.0, climb_fps + sink_fps)
     skip = skip_scale * (k_skip * max(0.0, -tdot_cmd_excess) + climb_term) if heating_past_peak else 0.0
     if skip > abs(wanted):

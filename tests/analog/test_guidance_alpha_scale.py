@@ -14,7 +14,7 @@ from sim_core.analog import state as Y
 from sim_core.analog import trfcs as T
 from sim_core.machine import load_trfcs, trfcs_path
 from sim_core.units import FT_PER_NM
-from tests.reference.toml_writer import to_toml
+from tests.analog.law_files import shipped_law_without_schedules
 
 K_DR_R_S_PER_NM = 0.0075
 K_SLOW_DEG_PER_R_S = 40.0
@@ -82,9 +82,5 @@ def test_the_pilots_command_is_the_bias_in_manual_and_none_in_fixed():
 
 
 def test_a_file_without_the_schedule_gives_the_guidance_the_dampers_scale(tmp_path):
-    doc = tomllib.loads(trfcs_path("trfcs").read_text())
-    del doc["pitch"]["schedule"]["guidance_alpha_scale"]
-    law = tmp_path / "law.toml"
-    law.write_text(to_toml(doc))
-    _, table, _ = load_trfcs(str(law))
+    _, table, _ = load_trfcs(str(shipped_law_without_schedules(tmp_path, "guidance_alpha_scale")))
     assert np.array_equal(table[15], table[4])  # guidance_alpha_scale's row = slow_gain_scale's

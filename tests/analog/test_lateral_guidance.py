@@ -22,7 +22,7 @@ from sim_core.scenario import scenario_from_dict
 from sim_core.studies.entry_claims import entry_metrics
 from sim_core.units import FT_PER_NM
 from tests.analog.test_hybrid_entry import _doc
-from tests.reference.toml_writer import to_toml
+from tests.analog.law_files import shipped_law_without_schedules
 
 K_CR_DEG_PER_NM = 0.5
 MU_MAX_DEG = 60.0
@@ -82,11 +82,7 @@ def test_the_schedule_is_the_files_curve_against_speed():
 
 
 def test_a_file_without_the_schedule_keeps_the_constant_gain(tmp_path):
-    doc = tomllib.loads(trfcs_path("trfcs").read_text())
-    del doc["pitch"]["schedule"]["cross_range_gain_scale"]
-    law = tmp_path / "law.toml"
-    law.write_text(to_toml(doc))
-    _, table, _ = load_trfcs(str(law))
+    _, table, _ = load_trfcs(str(shipped_law_without_schedules(tmp_path, "cross_range_gain_scale")))
     y, w, inp, ap, sv = _arrays(0.0, 0.0)
     w[Y.W_V_FPS, 0] = 24000.0
     T.schedule_values(y, w, inp, ap, table, sv, 0)
