@@ -1,6 +1,6 @@
 """The optimization study spec (assets/optimize/*.toml, docs/studies.md): the control-law file
-the candidates start from, the parameters and their bounds, the cases (a sweep's grid or Monte
-Carlo over a base scenario), the objective and the constraints. What needs the control-law file
+the candidates start from, the parameters and their bounds, the cases (a sweep's grid, Monte
+Carlo or list of states over a base scenario), the objective and the constraints. What needs the control-law file
 itself (a parameter's key is in it, a number or a list, its index in range) and the cases'
 scenarios are checked by sim_core/studies/optimize.py, after this."""
 
@@ -11,7 +11,7 @@ from typing import Literal
 from pydantic import Field, model_validator
 
 from sim_core.schemas.base import FileModel, exactly_one, key_pattern, number, required
-from sim_core.schemas.sweep import Base, MonteCarlo, Values
+from sim_core.schemas.sweep import Base, MonteCarlo, States, Values
 
 STATS = ("max", "min", "mean", "spread", "p99")
 METRICS = ("rise_ft", "alpha_min_deg", "alpha_max_deg", "pitch_swings", "peak_Ts_R", "peak_nz_g", "peak_qbar_psf",
@@ -61,8 +61,10 @@ class Cases(FileModel):
     base: Base = required(description="a scenario name (assets/scenarios/), a path, or an inline scenario table")
     grid: dict[str, Values] = Field(None, description='"SECTION.KEY" = [values] | {start, stop, step | n}')
     monte_carlo: MonteCarlo = None
+    states: States = None
 
-    _one_family = exactly_one("grid", "monte_carlo", message="give exactly one of [cases.grid] or [cases.monte_carlo]")
+    _one_family = exactly_one("grid", "monte_carlo", "states",
+                              message="give exactly one of [cases.grid], [cases.monte_carlo] or [[cases.states]]")
 
 
 class OptimizeFile(FileModel):

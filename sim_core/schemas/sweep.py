@@ -1,5 +1,5 @@
 """The sweep spec (assets/sweeps/*.toml, docs/studies.md): a base scenario and one kind of
-family (footprint, grid, Monte Carlo). Every value list is bounded: a range of ``stop = inf`` or
+family (footprint, grid, Monte Carlo, a list of states). Every value list is bounded: a range of ``stop = inf`` or
 a ``(stop - start) / step`` of billions is refused here, before any list is built. The runs'
 scenarios are checked by the scenario schema, run by run, in sim_core/studies/sweep.py."""
 
@@ -12,7 +12,7 @@ from pydantic import Discriminator, Field, Tag, model_validator
 
 from sim_core.schemas.base import FileModel, exactly_one, number, required
 
-KINDS = ("footprint", "grid", "monte_carlo")
+KINDS = ("footprint", "grid", "monte_carlo", "states")
 MODELS = ("3dof", "hybrid")
 MAX_VALUES = 100_000  # values of one swept key
 MAX_RUNS = 1_000_000  # runs of one spec
@@ -83,6 +83,13 @@ class MonteCarlo(FileModel):
     dispersions: dict[str, Law] = Field(..., min_length=1, description='"SECTION.KEY" = {sigma = S} | {half_width = W}')
 
 
+# one run of a ``states`` family: "SECTION.KEY" = number, the keys the base's value is changed for
+# (a key left out keeps the base's value; an empty table flies the base itself)
+State = dict[str, float]
+States = Annotated[list[State], Field(min_length=1, max_length=MAX_RUNS,
+                                      description='[[states]] tables of "SECTION.KEY" = number, one per run')]
+
+
 Base = Annotated[
     Union[Annotated[str, Tag("name")], Annotated[dict[str, Any], Tag("table")]],
     Discriminator(_tag_by_type({str: "name", dict: "table"}), custom_error_type="base_type",
@@ -101,3 +108,4 @@ class SweepFile(FileModel):
     footprint: Footprint = None
     grid: dict[str, Values] = Field(None, description='"SECTION.KEY" = [values] | {start, stop, step | n}')
     monte_carlo: MonteCarlo = None
+    states: States = None

@@ -231,7 +231,7 @@ def spec_from_dict(doc: dict, name="optimize", spec_dir: Path | None = None) -> 
     # the cases: a sweep spec's grid or Monte Carlo, flown as hybrid runs
     case_docs, case_inputs = [], []
     cases = doc["cases"]
-    family = "grid" if f.cases.grid is not None else "monte_carlo"
+    family = next(k for k in ("grid", "monte_carlo", "states") if getattr(f.cases, k) is not None)
     sweep_doc = {"title": f"{doc.get('title', name)}_case", "base": cases["base"], "kind": family,
                  "model": "hybrid", family: cases[family]}
     try:

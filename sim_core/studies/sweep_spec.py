@@ -8,7 +8,10 @@ A spec is a base scenario plus one kind:
   (``"initial.flight_path_deg" = [...]``);
 - ``monte_carlo``: N runs whose dispersed keys are drawn, all up front, from
   ``numpy.random.default_rng(seed)`` (normal ``sigma`` or uniform ``half_width`` about the
-  base value, or about ``mean`` when given).
+  base value, or about ``mean`` when given);
+- ``states``: a list of runs, each a table of the keys it changes from the base
+  (``[[states]]`` with ``"initial.flight_path_deg" = -1.8``, ...): states that no rectangle of
+  values holds (the corridor's reachable ones, its corners), each named by its own values.
 
 The file is checked against its schema (sim_core/schemas/sweep.py), then every run's scenario
 document is built and validated (``scenario_from_dict``) before anything flies, so a bad spec
@@ -171,11 +174,9 @@ def _monte_carlo_runs(table, base):
         else:
             mean = _get(base, dotted)
             if mean is None:
-                defaults = {"dispersion.density_scale": 1.0, "dispersion.cl_scale": 1.0, "dispersion.cd_scale": 1.0,
-                            "dispersion.tdot_sensor_bias_R_s": 0.0}
-                if dotted not in defaults:
+                if dotted not in _DISPERSION_DEFAULTS:
                     raise SweepError(f"{where}: the base scenario has no {dotted}; give mean")
-                mean = defaults[dotted]
+                mean = _DISPERSION_DEFAULTS[dotted]
         if isinstance(mean, bool) or not isinstance(mean, (int, float)):
             raise SweepError(f"{where}.mean: must be a number (got {mean!r})")
         laws.append((dotted, kind, float(mean), float(width)))
@@ -194,7 +195,42 @@ def _monte_carlo_runs(table, base):
     return columns, combos, apply
 
 
-_KIND_BUILDERS = {"footprint": _footprint_runs, "grid": _grid_runs, "monte_carlo": _monte_carlo_runs}
+_DISPERSION_DEFAULTS = {"dispersion.density_scale": 1.0, "dispersion.cl_scale": 1.0, "dispersion.cd_scale": 1.0,
+                        "dispersion.tdot_sensor_bias_R_s": 0.0}
+
+
+def _states_runs(table, base):
+    columns = []
+    for i, state in enumerate(table):
+        for dotted in state:
+            _split_key(f"states[{i}].\"{dotted}\"", dotted)
+            if dotted not in columns:
+                columns.append(dotted)
+    combos = []
+    for i, state in enumerate(table):
+        inputs = {}
+        for dotted in columns:
+            if dotted in state:
+                inputs[dotted] = float(state[dotted])
+                continue
+            # a key another state changes: this one keeps the base's value, which its row shows
+            value = _get(base, dotted)
+            if value is None:
+                value = _DISPERSION_DEFAULTS.get(dotted)
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise SweepError(f"states[{i}]: no \"{dotted}\" (the base scenario has none to keep); give it")
+            inputs[dotted] = float(value)
+        combos.append(inputs)
+
+    def apply(doc, inputs):
+        for dotted, value in inputs.items():
+            _set(doc, dotted, value)
+
+    return tuple(columns), combos, apply
+
+
+_KIND_BUILDERS = {"footprint": _footprint_runs, "grid": _grid_runs, "monte_carlo": _monte_carlo_runs,
+                  "states": _states_runs}
 
 
 def spec_from_dict(spec_doc: dict, name="sweep", spec_dir: Path | None = None) -> SweepSpec:

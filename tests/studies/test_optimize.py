@@ -92,6 +92,21 @@ def test_an_unknown_control_law_key_is_named(tmp_path):
                                                              'parameters."pitch.schedule.alpha_max[12]"']
 
 
+def test_cases_may_be_a_list_of_states(tmp_path):
+    text = _spec_text(_short_base(tmp_path)).replace(
+        '[cases.grid]\n"initial.flight_path_deg" = [-1.2, -1.6]',
+        '[[cases.states]]\n[[cases.states]]\n"initial.flight_path_deg" = -1.8\n"initial.velocity_fps" = 24450.0\n'
+        '[[cases.states]]\n"dispersion.cl_scale" = 0.9')
+    spec = O.spec_from_dict(tomllib.loads(text))
+    assert [d["initial"]["flight_path_deg"] for d in spec.case_docs] == [-1.2, -1.8, -1.2]
+    assert [d["initial"]["velocity_fps"] for d in spec.case_docs] == [24000.0, 24450.0, 24000.0]
+    assert spec.case_docs[2]["dispersion"]["cl_scale"] == 0.9
+    assert spec.case_inputs[1] == {"initial.flight_path_deg": -1.8, "initial.velocity_fps": 24450.0, "dispersion.cl_scale": 1.0}
+    both = text.replace("[[cases.states]]\n[[cases.states]]", '[cases.grid]\n"initial.flight_path_deg" = [-1.2]\n[[cases.states]]', 1)
+    with pytest.raises(O.OptimizeError, match=r"exactly one of \[cases.grid\], \[cases.monte_carlo\] or \[\[cases.states\]\]"):
+        O.spec_from_dict(tomllib.loads(both))
+
+
 def test_a_candidate_file_is_the_design_with_the_parameters_changed(tmp_path):
     spec = O.spec_from_dict(tomllib.loads(_spec_text(_short_base(tmp_path))))
     values = {"pitch.k_alpha_tdot_deg_per_R_s": 0.3, "pitch.schedule.alpha_max[+]": -4.0,
@@ -186,3 +201,10 @@ def test_the_cases_are_split_into_one_chunk_per_worker():
     assert O.split_cases(list(range(5)), 2) == [[0, 1, 2], [3, 4]]
     assert O.split_cases(list(range(2)), 4) == [[0], [1]]
     assert O.split_cases([], 2) == []
+
+
+@pytest.mark.parametrize("path", sorted((ROOT / "assets" / "optimize").glob("*.toml")), ids=lambda p: p.stem)
+def test_every_example_spec_loads_and_validates_its_cases(path):
+    spec = O.load_spec(path)
+    assert spec.case_docs and spec.parameters
+    assert O.design_values(spec) is not None, "the design the study starts from lies inside the bounds"

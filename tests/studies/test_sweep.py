@@ -121,8 +121,27 @@ def test_grid_is_the_cartesian_product():
     assert spec.runs[4].inputs == {"initial.flight_path_deg": -1.5, "initial.velocity_fps": 23500.0}
 
 
+def test_states_fly_each_table_and_keep_the_base_elsewhere():
+    spec = spec_from_dict({"base": BASE, "kind": "states", "states": [
+        {}, {"initial.flight_path_deg": -1.8, "initial.velocity_fps": 24450.0}, {"dispersion.cl_scale": 0.9}]})
+    assert spec.input_columns == ("initial.flight_path_deg", "initial.velocity_fps", "dispersion.cl_scale")
+    base = spec.runs[0].doc
+    # an empty table is the base itself; a key another state changes keeps the base's value in the row
+    assert spec.runs[0].inputs == {"initial.flight_path_deg": base["initial"]["flight_path_deg"],
+                                   "initial.velocity_fps": base["initial"]["velocity_fps"], "dispersion.cl_scale": 1.0}
+    assert spec.runs[1].doc["initial"]["flight_path_deg"] == -1.8 and spec.runs[1].doc["initial"]["velocity_fps"] == 24450.0
+    assert spec.runs[1].inputs["dispersion.cl_scale"] == 1.0
+    assert spec.runs[2].doc["dispersion"]["cl_scale"] == 0.9
+    assert spec.runs[2].doc["initial"]["flight_path_deg"] == base["initial"]["flight_path_deg"]
+
+
 @pytest.mark.parametrize("doc, message", [
     ({"base": BASE, "kind": "fan", "footprint": {}}, "kind: must be one of"),
+    ({"base": BASE, "kind": "states", "states": []}, "states: .*at least 1"),
+    ({"base": BASE, "kind": "states", "states": [{"initial.flight_path_deg": "steep"}]}, r"states\[0\]"),
+    ({"base": BASE, "kind": "states", "states": [{"flight_path_deg": -1.0}]}, r"states\[0\].*must be SECTION.KEY"),
+    ({"base": BASE, "kind": "states", "states": [{}, {"initial.flight_path_deg": 95.0}]}, "run 1 .*flight_path_deg: must be <= 90"),
+    ({"base": BASE, "kind": "states", "states": [{}, {"initial.bank_deg": 5.0}]}, r"states\[0\]: no \"initial.bank_deg\""),
     ({"base": BASE, "kind": "footprint"}, r"\[footprint\]: section missing"),
     ({"base": BASE, "kind": "footprint", "footprint": {"bank": [0.0]}}, "footprint.bank: unknown key"),
     ({"base": BASE, "kind": "footprint", "footprint": {"bank_deg": [0.0, "x"]}}, r"footprint.bank_deg\[1\]"),
