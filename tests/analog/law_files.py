@@ -15,3 +15,19 @@ def shipped_law_without_schedules(tmp_path, *keys):
     law = tmp_path / "law.toml"
     law.write_text(to_toml(doc))
     return law
+
+
+def shipped_law_with(tmp_path, values, name="law_variant.toml"):
+    """Path of a copy of the shipped control-law file with ``values`` changed: {"SECTION.KEY": x}
+    (sections nested as in the file: "pitch.schedule.skip_lead_s" takes a whole list)."""
+    doc = tomllib.loads(trfcs_path("trfcs").read_text())
+    for dotted, value in values.items():
+        *sections, key = dotted.split(".")
+        table = doc
+        for section in sections:
+            table = table[section]
+        assert key in table, dotted  # a variant changes the design's keys, it does not add new ones
+        table[key] = value
+    law = tmp_path / name
+    law.write_text(to_toml(doc))
+    return law

@@ -28,12 +28,18 @@ def runs(tmp_path_factory):
     # the shipped law with its range bank off: the range bank is a branch (it acts once the vehicle
     # is long of the profile past a reserve), and a machine difference of a few feet may take one
     # run across it and not the other; the comparison would then measure the law's branch, not the
-    # converters (with it on: altitude 102 ft plain, 115 ft Howe, where one run banked briefly)
+    # converters (with it on: altitude 102 ft plain, 115 ft Howe, where one run banked briefly).
+    # f3's skip bank off too, for the same reason: it banks from a sink rate and a heating deficit,
+    # and since the tenth session's pull-out (its climb term at 2.8 deg per ft/s) the 1965 and Howe
+    # runs bank differently enough that the altitude's difference is the bank's (90.7 ft plain,
+    # 77.6 ft Howe with it on; 131.6 and 54.6 ft with it off, measured 2026-12-25)
     law = (ASSETS_DIR / "trfcs.toml").read_text()
+    law = re.sub(r"(?m)^k_mu_skip_deg_per_R_s = .*$", "k_mu_skip_deg_per_R_s = 0.0", law)
+    law = re.sub(r"(?m)^k_mu_skip_hdot_deg_per_fps = .*$", "k_mu_skip_hdot_deg_per_fps = 0.0", law)
     law = re.sub(r"(?m)^k_mu_range_deg_per_nm = .*$", "k_mu_range_deg_per_nm = 0.0", law)
     law = re.sub(r"(?m)^k_mu_range_i_deg_per_nm_s = .*$", "k_mu_range_i_deg_per_nm_s = 0.0", law)
     law = re.sub(r"(?m)^range_bank_predictive = .*$", "range_bank_predictive = 0.0", law)
-    path = tmp_path_factory.mktemp("law") / "trfcs_no_range_bank.toml"
+    path = tmp_path_factory.mktemp("law") / "trfcs_no_range_or_skip_bank.toml"
     path.write_text(law)
     return {"ideal": _fly("ideal", False, path), "1965": _fly("1965", False, path), "1965+howe": _fly("1965", True, path)}
 
@@ -56,8 +62,9 @@ def test_1965_machine_flies_the_same_entry(runs):
 def test_howe_compensation_brings_the_1965_machine_closer_to_ideal(runs):
     plain = {ch: _max_diff(runs["1965"], runs["ideal"], ch) for ch in ("h_ft", "alpha_deg", "v_fps")}
     howe = {ch: _max_diff(runs["1965+howe"], runs["ideal"], ch) for ch in ("h_ft", "alpha_deg", "v_fps")}
-    # measured with the issue-11 design (range bank off): altitude 295 -> 115 ft, speed 17.1 -> 3.9 ft/s, asserted as
-    # at least a factor 2. Alpha: 1.1 and 1.8 deg. Before issue 11 the entry's alpha rang down to
+    # measured with the issue-11 design (range bank off): altitude 295 -> 115 ft, speed 17.1 -> 3.9 ft/s; with the
+    # tenth session's pull-out (range and skip banks off) 131.6 -> 54.6 ft, 8.6 -> 3.5 ft/s; asserted as at least a
+    # factor 2. Alpha: 1.1 and 1.8 deg. Before issue 11 the entry's alpha rang down to
     # -13 deg after the pull-out, and the 1 s held attitude shifted that ringing by 16.6 deg
     # (Howe: 3.1). The skip-path lead and the pitch jets to 40 psf took the ringing away, so no
     # large alpha error is left for the compensation to remove: both are held under 2 deg.
