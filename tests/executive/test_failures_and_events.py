@@ -65,7 +65,12 @@ def test_manual_recovery_nulls_the_range_errors():
     ex.set_control("manual")
     while ex.mode == Mode.OP:
         row = ex.snapshot()
-        if row[C.CH_V_FPS] < 21_000.0:  # he leaves the first pull-out to the TRFCS, as pilots were taught
+        # he leaves the first pull-out (its bottom at 23,300 ft/s) to the TRFCS, as pilots were taught,
+        # and takes the range from 23,000 ft/s on. Waiting to 21,000 ft/s was enough before the tenth
+        # session's skip bank, which holds its bank through a level glide down to 20,000 ft/s: the
+        # vehicle is then 216 nm short, and this proportional program overshoots to 50 nm long at the
+        # end (14 nm with the ninth session's law). From 23,000: 1.7 nm (ninth session's law: 2.3)
+        if row[C.CH_V_FPS] < 23_000.0:
             ex.set_input("tdot_cmd_R_s", float(np.clip(0.0075 * row[C.CH_DR_ERR_NM], -1.5, 1.5)))
             ex.set_input("bank_trim_deg", float(np.clip(0.5 * row[C.CH_CR_ERR_NM], -60.0, 60.0)))
         ex.advance_until(ex.tick + ticks(PILOT_PERIOD_S))
