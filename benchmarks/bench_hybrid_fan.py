@@ -113,7 +113,12 @@ def pass_profile(scenarios, reps=400):
                 H._dos_pass(n, A, False, False, 17.0 * analog_ticks, pwm_period, min_pulse, howe, bits, pipeline, fg_s,
                             fg1_x, fg1_y, fg2_x, fg2_p, fg2_y, jet_table)
             elif which == 2:
-                H._dos_pass(n, A, True, False, 17.0 * analog_ticks, pwm_period, min_pulse, howe, bits, pipeline, fg_s,
+                half_codes = 2.0 ** (bits - 1) if bits > 0 else 1.0
+                H._fg_segments_pass(n, A, howe, bits > 0, K.FS_ANGLE / half_codes, half_codes, fg_s, fg1_x[0],
+                                    fg2_p[0], fg2_p[1])
+                H._fg_lookup_pass(n, A, fg1_y, fg2_y)
+                H._fg_out_pass(n, A, pipeline, bits > 0, K.FS_COEFF / half_codes, half_codes)
+                H._dos_pass(n, A, False, False, 17.0 * analog_ticks, pwm_period, min_pulse, howe, bits, pipeline, fg_s,
                             fg1_x, fg1_y, fg2_x, fg2_p, fg2_y, jet_table)
             elif which == 3:
                 H._dos_pass(n, A, False, True, 0.0, pwm_period, min_pulse, howe, bits, pipeline, fg_s,
@@ -142,7 +147,7 @@ def pass_profile(scenarios, reps=400):
     per_s = {"step": TICKS_PER_S / analog_ticks, "fg": TICKS_PER_S / fg_ticks, "pwm": TICKS_PER_S / pwm_ticks,
              "frame": TICKS_PER_S / frame_ticks, "telemetry": TICKS_PER_S / telemetry_ticks}
     passes = [("attitude (SIMD)", 0, "step"), ("dos: jets on, torque table (scalar)", 1, "step"),
-              ("dos: + function generator (scalar)", 2, "fg"), ("dos: + jet duty cycles (scalar)", 3, "pwm"),
+              ("function generator (SIMD + lookups)", 2, "fg"), ("dos: + jet duty cycles (scalar)", 3, "pwm"),
               ("rates and laws (SIMD)", 5, "step"), ("trim (SIMD)", 6, "step"),
               ("controls (SIMD)", 7, "step"), ("AB2 update (SIMD)", 8, "step"), ("frame_words (scalar)", 9, "frame"),
               ("telemetry_row (scalar)", 10, "telemetry"), ("frame_transfers, RK4 (scalar)", 11, "frame")]

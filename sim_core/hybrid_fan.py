@@ -19,10 +19,14 @@ state) leaves the fan and the last flying run takes its column, so every pass st
 loop.
 
 Per analog step, machine_kernel.analog_step's parts as passes over the runs, in its order: the
-attitude, a scalar pass (the function generator's sample and the jets' duty cycles when due,
-the jets on at this step and their torque: table searches and bit logic), the analog rates and
-the TRFCS laws, the trim table, the control surfaces, the Adams-Bashforth update; all but the
-scalar one are SIMD loops (tests/test_hybrid_fan.py checks the instructions). The step is
+attitude; when due, the function generator's sample (fg_sample's arithmetic in three passes: the
+A-D'd inputs and their segments along the curves, SIMD; the coefficients at those segments,
+a scalar pass of loads and lerps, no search; the D-A and the pipeline, SIMD; or fg_sample per
+run in the scalar pass for a vehicle whose curves do not share their breakpoints); a scalar
+pass (the jets' duty cycles when due, the jets on at this step and their torque: bit logic), the
+analog rates and the TRFCS laws, the trim table, the control surfaces, the Adams-Bashforth
+update; all but the scalar ones are SIMD loops (tests/test_hybrid_fan.py checks the
+instructions). The step is
 compiled without fastmath's licences in both places (sim_core.jit.exact_kernel), so a run's
 arithmetic is IEEE's operation for operation, the same bits in a SIMD lane as in the one-run
 machine's scalar loop. Per digital frame a scalar pass per run (frame_words, telemetry,
@@ -50,7 +54,13 @@ from sim_core.dos.modes import END_NONFINITE, END_RUNNING, END_TF, MODE_END, MOD
 from sim_core.dos.timing import TICKS_PER_S
 from sim_core.geometry import great_circle_basis
 from sim_core.jit import exact_kernel, exact_pass_kernel, inline_kernel, kernel
-from sim_core.machine_kernel import (D_JETS, D_NEXT_FRAME_TICK, D_NEXT_TELEMETRY_TICK, MC_TELEMETRY_TICKS, N_D,
+from sim_core.units import DEG_PER_RAD
+from sim_core.vecmath import fma
+from sim_core.vehicle import FG1_CL_BETA, FG1_CL_DA, FG1_CN_BETA, FG1_CN_DA, FG2_CD, FG2_CL, FG2_CM, FG2_CY_BETA
+from sim_core.dos.function_generator import segment_select
+from sim_core.dos.transfers import quantize_lsb
+from sim_core.machine_kernel import (D_JETS, D_LAST_ALPHA_DOT, D_NEXT_FRAME_TICK, D_NEXT_TELEMETRY_TICK, FS_ANGLE,
+                                     FS_COEFF, MC_TELEMETRY_TICKS, N_D,
                                      N_JET_MASKS, ab2_update, end_of_run, fg_sample, frame_transfers, frame_words,
                                      jet_duties, jet_torque_of, jet_torque_table, machine_constants, step_controls,
                                      step_end, step_jets, step_laws, telemetry_row)
@@ -65,17 +75,23 @@ N_ATT = 16  # analog_attitude's tuple, computed once a step for the passes after
 # what the step's passes hand on: the jets' torque and flow, the TRFCS's commands, the trim
 L_MX, L_MY, L_MZ, L_FLOW, L_ALPHA_CMD, L_MU_WANTED, L_DE_CMD = range(7)
 N_LAW = 7
+# the function generator's sample handed from pass to pass: the A-D'd alpha's segment along the
+# curves' alpha breakpoints, delta_E's along Cm's curves, Mach's along the others' (index as a
+# float, fraction), then the eight new coefficients
+G_IA, G_FA, G_ID, G_FD, G_IM, G_FM = range(6)
+G_NEW = 6
+N_FGS = G_NEW + Y.N_FG
 _BLOCKS = (("y", Y.N_Y), ("dy", Y.N_Y), ("dy_prev", Y.N_Y), ("w", Y.N_WORDS), ("f", Y.N_FG),
            ("f_pending", Y.N_FG), ("inp", Y.N_INPUTS), ("ap", A_.N_AP), ("sv", N_SV), ("dos", N_D), ("c", 9),
            ("out", Y.N_OUT), ("dy_now", Y.N_Y), ("ada", 3), ("att", N_ATT),
-           ("law", N_LAW))
+           ("law", N_LAW), ("fgs", N_FGS))
 _ROW0 = {}
 _r = 0
 for _name, _size in _BLOCKS:
     _ROW0[_name] = _r
     _r += _size
 N_ROWS = _r
-O_Y, O_DY, O_DYP, O_W, O_F, O_FP, O_INP, O_AP, O_SV, O_DOS, O_C, O_OUT, O_DYNOW, O_ADA, O_ATT, O_LAW = (
+O_Y, O_DY, O_DYP, O_W, O_F, O_FP, O_INP, O_AP, O_SV, O_DOS, O_C, O_OUT, O_DYNOW, O_ADA, O_ATT, O_LAW, O_FGS = (
     _ROW0[name] for name, _ in _BLOCKS)
 N_FLAT = N_ROWS * LANES
 
@@ -137,8 +153,8 @@ def _attitude_pass(n, A):
 @exact_pass_kernel
 def _dos_pass(n, A, fg_due, pwm_due, phase, pwm_period, min_pulse, howe, bits, pipeline, fg_s,
               fg1_x, fg1_y, fg2_x, fg2_p, fg2_y, jet_table):
-    """Scalar pass (table searches, libm, the jets' bit logic): the function generator's sample
-    when due, the jets' duty cycles at the start of a PWM period, the jets on at this step and
+    """Scalar pass (libm, the jets' bit logic): the function generator's sample when due and
+    not passes of its own (_step), the jets' duty cycles at the start of a PWM period, the jets on at this step and
     their torque (looked up by mask in jet_table: a SIMD pass summing the six jets cost more than
     the rest of the step's laws)."""
     y, dy, dy_prev, w, f, f_pending, inp, ap, sv, dos, c, out, dy_now, ada, att, law = _views(A)
@@ -150,6 +166,85 @@ def _dos_pass(n, A, fg_due, pwm_due, phase, pwm_period, min_pulse, howe, bits, p
             jet_duties(y, w, out, ap, dos, s)
         step_jets(s, phase, pwm_period, min_pulse, y, inp, dos)
         law[L_MX, s], law[L_MY, s], law[L_MZ, s], law[L_FLOW, s] = jet_torque_of(dos[D_JETS, s], jet_table)
+
+
+def shared_breakpoints(fg1_x, fg2_x, fg2_p):
+    """True if the function generator's eight curves share their alpha breakpoints and CL, CD and
+    CY_beta their Mach curves (the vehicles' tables do): its sample is then the fan's SIMD passes
+    (_fg_segments_pass, _fg_lookup_pass, _fg_out_pass), each segment searched once a run; else
+    fg_sample per run, in the scalar pass. The same bits either way."""
+    return bool(np.all(fg1_x == fg1_x[0]) and np.all(fg2_x == fg1_x[0])
+                and np.all(fg2_p[FG2_CL:] == fg2_p[FG2_CL]))
+
+
+@exact_pass_kernel
+def _fg_segments_pass(n, A, howe, quantized, lsb, half_codes, fg_s, xs_alpha, ps_de, ps_mach):
+    """SIMD pass, fg_sample's inputs: alpha (Howe's compensation: the fused multiply-add that
+    fg_sample's flags make of it) and delta_E through the A-D converters, and their segments and
+    Mach's along the curves (segment_select: segment's bits)."""
+    y, dy, dy_prev, w, f, f_pending, inp, ap, sv, dos, c, out, dy_now, ada, att, law = _views(A)
+    g = _block(A, O_FGS, N_FGS)
+    for s in range(n):
+        alpha = att[0, s]
+        de = y[Y.Y_DE, s]
+        if howe:
+            alpha = fma(1.5 * dos[D_LAST_ALPHA_DOT, s], fg_s, alpha)
+        if quantized:
+            alpha = quantize_lsb(alpha, lsb, half_codes)
+            de = quantize_lsb(de, lsb, half_codes)
+        g[G_IA, s], g[G_FA, s] = segment_select(alpha * DEG_PER_RAD, xs_alpha)
+        g[G_ID, s], g[G_FD, s] = segment_select(de * DEG_PER_RAD, ps_de)
+        g[G_IM, s], g[G_FM, s] = segment_select(w[Y.W_MACH, s], ps_mach)
+
+
+@inline_kernel
+def _lerp_fused(y0, y1, f):
+    """function_generator.lerp as fg_sample runs it (compiled with fastmath's "contract": the
+    multiply and the add fused)."""
+    return y1 if f == 1.0 else fma(f, y1 - y0, y0)
+
+
+@inline_kernel
+def _fg2_at(i, f, k, g, curves):
+    return _lerp_fused(_lerp_fused(curves[k, i], curves[k, i + 1], f),
+                       _lerp_fused(curves[k + 1, i], curves[k + 1, i + 1], f), g)
+
+
+@exact_pass_kernel
+def _fg_lookup_pass(n, A, fg1_y, fg2_y):
+    """Scalar pass: the eight coefficients at the segments (loads at the segments' indexes: a
+    few per curve, no search, no branch), fg1's and fg2's lerps as fg_sample computes them."""
+    g = _block(A, O_FGS, N_FGS)
+    for s in range(n):
+        i, fa = int(g[G_IA, s]), g[G_FA, s]
+        kd, fd = int(g[G_ID, s]), g[G_FD, s]
+        km, fm = int(g[G_IM, s]), g[G_FM, s]
+        g[G_NEW + Y.F_CM, s] = _fg2_at(i, fa, kd, fd, fg2_y[FG2_CM])
+        g[G_NEW + Y.F_CL, s] = _fg2_at(i, fa, km, fm, fg2_y[FG2_CL])
+        g[G_NEW + Y.F_CD, s] = _fg2_at(i, fa, km, fm, fg2_y[FG2_CD])
+        g[G_NEW + Y.F_CY_BETA, s] = _fg2_at(i, fa, km, fm, fg2_y[FG2_CY_BETA])
+        g[G_NEW + Y.F_CN_BETA, s] = _lerp_fused(fg1_y[FG1_CN_BETA, i], fg1_y[FG1_CN_BETA, i + 1], fa)
+        g[G_NEW + Y.F_CL_BETA, s] = _lerp_fused(fg1_y[FG1_CL_BETA, i], fg1_y[FG1_CL_BETA, i + 1], fa)
+        g[G_NEW + Y.F_CN_DA, s] = _lerp_fused(fg1_y[FG1_CN_DA, i], fg1_y[FG1_CN_DA, i + 1], fa)
+        g[G_NEW + Y.F_CL_DA, s] = _lerp_fused(fg1_y[FG1_CL_DA, i], fg1_y[FG1_CL_DA, i + 1], fa)
+
+
+@exact_pass_kernel
+def _fg_out_pass(n, A, pipeline, quantized, lsb, half_codes):
+    """SIMD pass: the new coefficients out, one sample late when pipelined, through the D-A
+    converters (fg_sample's order)."""
+    y, dy, dy_prev, w, f, f_pending, inp, ap, sv, dos, c, out, dy_now, ada, att, law = _views(A)
+    g = _block(A, O_FGS, N_FGS)
+    for i in range(Y.N_FG):
+        for s in range(n):
+            new = g[G_NEW + i, s]
+            if pipeline:
+                f[i, s] = f_pending[i, s]
+                f_pending[i, s] = new
+            else:
+                f[i, s] = new
+            if quantized:
+                f[i, s] = quantize_lsb(f[i, s], lsb, half_codes)
 
 
 @exact_pass_kernel
@@ -199,12 +294,20 @@ def _update_pass(n, A, first, h):
 
 @exact_kernel
 def _step(n, A, fg_due, pwm_due, first, h, phase, pwm_period, min_pulse, howe, bits, pipeline, fg_s,
-          fg1_x, fg1_y, fg2_x, fg2_p, fg2_y, trim_alpha_deg, trim_de_deg, jet_table):
+          fg1_x, fg1_y, fg2_x, fg2_p, fg2_y, trim_alpha_deg, trim_de_deg, jet_table, fg_shared):
     """One analog step of every run: run_machine's loop body (machine_kernel.analog_step's parts,
-    in its order) as passes over the runs."""
+    in its order) as passes over the runs. The function generator's sample (fg_sample per run)
+    as passes of its own when the curves share their breakpoints (``fg_shared``): each run's
+    sample reads and writes only its own column, so it may come before the jets' pass."""
     _attitude_pass(n, A)
-    _dos_pass(n, A, fg_due, pwm_due, phase, pwm_period, min_pulse, howe, bits, pipeline, fg_s, fg1_x, fg1_y, fg2_x,
-              fg2_p, fg2_y, jet_table)
+    if fg_due and fg_shared:
+        half_codes = 2.0 ** (bits - 1) if bits > 0 else 1.0
+        lsb_angle = FS_ANGLE / half_codes
+        _fg_segments_pass(n, A, howe, bits > 0, lsb_angle, half_codes, fg_s, fg1_x[0], fg2_p[FG2_CM], fg2_p[FG2_CL])
+        _fg_lookup_pass(n, A, fg1_y, fg2_y)
+        _fg_out_pass(n, A, pipeline, bits > 0, FS_COEFF / half_codes, half_codes)
+    _dos_pass(n, A, fg_due and not fg_shared, pwm_due, phase, pwm_period, min_pulse, howe, bits, pipeline, fg_s,
+              fg1_x, fg1_y, fg2_x, fg2_p, fg2_y, jet_table)
     _laws_pass(n, A)
     _trim_pass(n, A, trim_alpha_deg, trim_de_deg)
     _controls_pass(n, A)
@@ -319,7 +422,8 @@ def _record_end(s, reason, tick, LAST, T, run, end_reason, end_tick_out, end_row
 def fly_fan_kernel(tick, end_tick, mc, A, X, U, P, DWORK, DAUX, ROWS, LAST, PROF, T, p0, d0, run,
                    atm_h0_ft, atm_dh_ft, atm_columns, fg1_x, fg1_y, fg2_x, fg2_p, fg2_y,
                    sched, trim_alpha_deg, trim_de_deg, jet_moments, jet_flow,
-                   end_reason, end_tick_out, end_row, end_track, tel_every, tel_slot, tel_rows, tel_count):
+                   end_reason, end_tick_out, end_row, end_track, tel_every, tel_slot, tel_rows, tel_count,
+                   fg_shared):
     """Fly the N <= LANES runs from ``tick`` (every run at IC, none started) to ``end_tick`` or
     their stops. The analog arrays are the row blocks of the flat A (_BLOCKS; run s in column s:
     columns move as runs end; the step's tables after them); the digital ones [run, quantity];
@@ -392,7 +496,7 @@ def fly_fan_kernel(tick, end_tick, mc, A, X, U, P, DWORK, DAUX, ROWS, LAST, PROF
         phase = pwm_phase
         _step(n, A, fg_phase < analog_ticks, phase < analog_ticks, started == 0, h, phase, pwm_period, min_pulse,
               howe, bits, pipeline, fg_ticks / TICKS_PER_S, fg1_x, fg1_y, fg2_x, fg2_p, fg2_y, trim_alpha_deg,
-              trim_de_deg, jet_table)
+              trim_de_deg, jet_table, fg_shared)
         started = 1
         tick += analog_ticks
         fg_phase += analog_ticks
@@ -541,7 +645,8 @@ def _fly_group(runs, telemetry_every, telemetry_runs, end_tick):
     fly_fan_kernel(int(m0.tick), int(end_tick), m0.mc, A, X, U, P, DWORK, DAUX, ROWS, LAST, PROF,
                    T, p0, d0, run, st0.atm_h0_ft, st0.atm_dh_ft, st0.atm_columns, veh.fg1_x, veh.fg1_y, veh.fg2_x,
                    veh.fg2_p, veh.fg2_y, m0.sched, m0.trim_alpha_deg, m0.trim_de_deg, m0.jet_moments, m0.jet_flow,
-                   end_reason, end_ticks, end_row, end_track, every, tel_slot, tel_rows, tel_count)
+                   end_reason, end_ticks, end_row, end_track, every, tel_slot, tel_rows, tel_count,
+                   shared_breakpoints(veh.fg1_x, veh.fg2_x, veh.fg2_p))
     ends = []
     slots = {j: k for k, j in enumerate(telemetry_runs)}
     for j in range(n):

@@ -177,7 +177,10 @@ def _pass_args(name):
     rng = np.random.default_rng(1)
     A = rng.random(H.N_FLAT)
     trim_alpha, trim_de = np.sort(rng.random(16)), rng.random(16)
+    xs, ps = np.sort(rng.random(16)), np.sort(rng.random(7))
     return {"_attitude_pass": (64, A), "_laws_pass": (64, A),
+            "_fg_segments_pass": (64, A, True, True, 2.0**-13, 8192.0, 0.004, xs, ps, ps),
+            "_fg_out_pass": (64, A, True, True, 2.0**-10, 8192.0),
             "_trim_pass": (64, A, trim_alpha, trim_de), "_controls_pass": (64, A),
             "_update_pass": (64, A, False, 0.001)}[name]
 
@@ -196,7 +199,8 @@ def _host_cpu():
 _SCALAR_ON = {"_trim_pass": ("znver3",)}
 
 
-@pytest.mark.parametrize("name", ["_attitude_pass", "_laws_pass", "_trim_pass", "_controls_pass", "_update_pass"])
+@pytest.mark.parametrize("name", ["_attitude_pass", "_fg_segments_pass", "_fg_out_pass", "_laws_pass", "_trim_pass",
+                                  "_controls_pass", "_update_pass"])
 def test_the_step_passes_compile_to_simd_code(name, request):
     """The analog step over the runs is SIMD loops, as the 3-DOF fan's passes are
     (tests/digital/test_fan.py): each pass but the scalar one (the function generator's table
@@ -261,3 +265,73 @@ def test_the_select_lookups_of_the_simd_passes_give_the_searches_bits():
                 want = [want[0] + moments[k, 0], want[1] + moments[k, 1], want[2] + moments[k, 2], want[3] + flow[k]]
         assert jet_torque(mask, moments, flow) == tuple(want)
         assert jet_torque(float(mask), moments, flow) == tuple(want)
+
+
+def test_the_function_generator_passes_give_fg_samples_bits():
+    """The fan's function-generator sample (its SIMD segments and D-A passes and the lookups
+    between them) against machine_kernel.fg_sample run on each column, as the one-run machine
+    runs it: the same coefficients to the bit, with and without Howe's compensation, the
+    pipeline and the converters, at and between the breakpoints, beyond the tables' ends and at
+    NaN (its lerps are fused multiply-adds, as fg_sample's flags make them: a plain lerp fails
+    this test)."""
+    from sim_core import hybrid_fan as H
+    from sim_core import machine_kernel as K
+    from sim_core.jit import exact_kernel
+
+    veh = prepare_run(_scenario(0, _doc(**{"run.tf_s": 2.0}))).machine.vehicle
+    assert H.shared_breakpoints(veh.fg1_x, veh.fg2_x, veh.fg2_p)
+    assert not H.shared_breakpoints(veh.fg1_x, veh.fg2_x + np.eye(4, 16), veh.fg2_p)
+
+    @exact_kernel
+    def one_by_one(n, A, howe, bits, pipeline, fg_s, fg1_x, fg1_y, fg2_x, fg2_p, fg2_y):
+        y, dy, dy_prev, w, f, f_pending, inp, ap, sv, dos, c, out, dy_now, ada, att, law = H._views(A)
+        for s in range(n):
+            K.fg_sample(s, att[0, s], y, w, f, f_pending, dos, howe, bits, pipeline, fg_s, fg1_x, fg1_y, fg2_x,
+                        fg2_p, fg2_y)
+
+    rng = np.random.default_rng(5)
+    n, fg_s = 64, 250.0 / 64000.0
+    for trial in range(24):
+        A = rng.standard_normal(H.N_FLAT)
+        rows = A[:H.N_ROWS * H.LANES].reshape((H.N_ROWS, H.LANES))
+        alpha_deg = rng.uniform(-10.0, 95.0, n)
+        at_points = rng.random(n) < 0.2
+        alpha_deg[at_points] = rng.choice(veh.fg1_x[0], at_points.sum())
+        rows[H.O_ATT] = np.radians(alpha_deg)
+        rows[H.O_Y + Y.Y_DE] = np.radians(rng.uniform(-50.0, 35.0, n))
+        mach = rng.uniform(0.0, 30.0, n)
+        at_points = rng.random(n) < 0.2
+        mach[at_points] = rng.choice(veh.fg2_p[1], at_points.sum())
+        rows[H.O_W + Y.W_MACH] = mach
+        rows[H.O_DOS + K.D_LAST_ALPHA_DOT] = 0.1 * rng.standard_normal(n)
+        rows[H.O_ATT, :2] = math.nan
+        howe, bits, pipeline = bool(trial % 2), (0, 14, 10)[trial % 3], bool(trial // 2 % 2)
+        want, got = A.copy(), A.copy()
+        one_by_one(n, want, howe, bits, pipeline, fg_s, veh.fg1_x, veh.fg1_y, veh.fg2_x, veh.fg2_p, veh.fg2_y)
+        half_codes = 2.0 ** (bits - 1) if bits > 0 else 1.0
+        H._fg_segments_pass(n, got, howe, bits > 0, K.FS_ANGLE / half_codes, half_codes, fg_s, veh.fg1_x[0],
+                            veh.fg2_p[0], veh.fg2_p[1])
+        H._fg_lookup_pass(n, got, veh.fg1_y, veh.fg2_y)
+        H._fg_out_pass(n, got, pipeline, bits > 0, K.FS_COEFF / half_codes, half_codes)
+        for row0 in (H.O_F, H.O_FP):
+            block = slice(row0 * H.LANES, (row0 + Y.N_FG) * H.LANES)
+            assert np.array_equal(got[block], want[block], equal_nan=True), (trial, row0, howe, bits, pipeline)
+
+
+def test_segment_select_and_quantize_lsb_give_segment_and_quantize():
+    from sim_core.dos.function_generator import segment, segment_select
+    from sim_core.dos.transfers import quantize, quantize_lsb
+
+    rng = np.random.default_rng(7)
+    for n in (2, 3, 7, 16):
+        xs = np.cumsum(rng.random(n) + 0.1) - 3.0
+        mid = 0.5 * (xs[1:] + xs[:-1])
+        for x in np.concatenate([xs, mid, xs + 1e-12, [xs[0] - 1.0, xs[-1] + 1.0, math.nan], rng.uniform(-4, 8, 50)]):
+            i, f = segment(x, xs)
+            k, g = segment_select(x, xs)
+            assert k == float(i) and (f == g or (math.isnan(f) and math.isnan(g))), (n, x, (i, f), (k, g))
+    for bits in (2, 10, 14):
+        half_codes = 2.0 ** (bits - 1)
+        for value in np.concatenate([rng.uniform(-10.0, 10.0, 200), [math.nan, 8.0, -8.0, 7.999, -8.001]]):
+            a, b = quantize(value, 8.0, bits), quantize_lsb(value, 8.0 / half_codes, half_codes)
+            assert a == b or (math.isnan(a) and math.isnan(b)), (bits, value, a, b)

@@ -109,6 +109,29 @@ def fg1_fixed(x, xs, ys):
     return y1 if f == 1.0 else y
 
 
+@inline_kernel
+def segment_select(x, xs):
+    """segment(x, xs) to the bit, the index as a float: (i, f) for a curve of at most
+    POINTS_PER_CURVE points with every branch a select and no load at a computed index (the
+    segment's ends picked by selects, as fg1_fixed's), so that a loop over many runs computing it
+    is SIMD code (the hybrid fan's function-generator pass). The points are increasing, so the
+    last k with x >= xs[k] is the segment."""
+    last = xs.shape[0] - 1
+    i = 0.0
+    x0 = xs[0]
+    x1 = xs[1]
+    for k in range(1, POINTS_PER_CURVE - 1):
+        j = min(k, last - 1)
+        up = (k < last) & (x >= xs[min(k, last)])
+        i = float(k) if up else i
+        x0 = xs[j] if up else x0
+        x1 = xs[j + 1] if up else x1
+    f = (x - x0) / (x1 - x0)
+    f = 0.0 if x <= xs[0] else f
+    f = 1.0 if x >= xs[last] else f
+    return i, f
+
+
 def check_curve_breakpoints(name, xs):
     """Raise ValueError unless xs is a strictly increasing curve of the generator's length."""
     xs = np.asarray(xs, dtype=np.float64)

@@ -42,7 +42,7 @@ import math
 
 import numpy as np
 
-from sim_core.jit import kernel
+from sim_core.jit import inline_kernel, kernel
 
 
 @kernel
@@ -58,6 +58,18 @@ def quantize(value, full_scale, bits):
         code = half_codes - 1.0
     elif code < -half_codes:
         code = -half_codes
+    return code * lsb
+
+
+@inline_kernel
+def quantize_lsb(value, lsb, half_codes):
+    """quantize(value, full_scale, bits) to the bit for a converter of bits > 0 bits, given its
+    lsb = full_scale / 2**(bits - 1) and half_codes = 2**(bits - 1) (computed once for many
+    values: the hybrid fan's SIMD passes). Inlined: the caller's flags (which, as quantize's,
+    fuse nothing here: a division, an add, floor, selects and one multiply)."""
+    code = np.floor(value / lsb + 0.5)
+    code = half_codes - 1.0 if code > half_codes - 1.0 else code
+    code = -half_codes if code < -half_codes else code
     return code * lsb
 
 
