@@ -71,6 +71,13 @@ from sim_core.machine_kernel import (D_JETS, D_LAST_ALPHA_DOT, D_NEXT_FRAME_TICK
 # run-time overlap check per pair of rows (an attitude pass of its own did compile to SIMD code
 # so; see benchmarks/README.md). A fan flies up to LANES runs; more fly as several fans.
 LANES = 64
+# A fan of more than WIDE runs has its SIMD passes compute all LANES columns: LLVM compiles a
+# loop of a constant LANES columns to code about 3x faster than the same loop over a run-time
+# count of 64 (measured: benchmarks/README.md), which pays for the columns no run flies. A
+# narrower fan's passes compute its runs rounded up to a multiple of 8. A column no run flies
+# holds a copy of a run (_fly_group fills them; a run that ends leaves its copy behind): each
+# column's arithmetic reads only that column, so the runs' own are untouched.
+WIDE = LANES // 2
 N_ATT = 16  # analog_attitude's tuple, computed once a step for the passes after it
 # what the step's passes hand on: the jets' torque and flow, the TRFCS's commands, the trim
 L_MX, L_MY, L_MZ, L_FLOW, L_ALPHA_CMD, L_MU_WANTED, L_DE_CMD = range(7)
@@ -127,6 +134,12 @@ def _view(typingctx, A, start, shape):
 
 
 @inline_kernel
+def _lanes(n):
+    """The columns a SIMD pass computes for n runs: n rounded up to the vector width's multiple."""
+    return (n + 7) // 8 * 8
+
+
+@inline_kernel
 def _block(A, row0, rows):
     return _view(A, row0 * LANES, (rows, LANES))
 
@@ -141,13 +154,21 @@ def _views(A):
             _block(A, O_LAW, N_LAW))
 
 
+@inline_kernel
+def _attitude_columns(m, A):
+    y, dy, dy_prev, w, f, f_pending, inp, ap, sv, dos, c, out, dy_now, ada, att, law = _views(A)
+    for s in range(m):
+        (att[0, s], att[1, s], att[2, s], att[3, s], att[4, s], att[5, s], att[6, s], att[7, s], att[8, s],
+         att[9, s], att[10, s], att[11, s], att[12, s], att[13, s], att[14, s], att[15, s]) = analog_attitude(y, c, s)
+
+
 @exact_pass_kernel
 def _attitude_pass(n, A):
     """SIMD pass: each run's attitude at this step (analog_attitude) into the att block."""
-    y, dy, dy_prev, w, f, f_pending, inp, ap, sv, dos, c, out, dy_now, ada, att, law = _views(A)
-    for s in range(n):
-        (att[0, s], att[1, s], att[2, s], att[3, s], att[4, s], att[5, s], att[6, s], att[7, s], att[8, s],
-         att[9, s], att[10, s], att[11, s], att[12, s], att[13, s], att[14, s], att[15, s]) = analog_attitude(y, c, s)
+    if n > WIDE:
+        _attitude_columns(LANES, A)
+    else:
+        _attitude_columns(_lanes(n), A)
 
 
 @exact_pass_kernel
@@ -182,9 +203,17 @@ def _fg_segments_pass(n, A, howe, quantized, lsb, half_codes, fg_s, xs_alpha, ps
     """SIMD pass, fg_sample's inputs: alpha (Howe's compensation: the fused multiply-add that
     fg_sample's flags make of it) and delta_E through the A-D converters, and their segments and
     Mach's along the curves (segment_select: segment's bits)."""
+    if n > WIDE:
+        _fg_segments_columns(LANES, A, howe, quantized, lsb, half_codes, fg_s, xs_alpha, ps_de, ps_mach)
+    else:
+        _fg_segments_columns(_lanes(n), A, howe, quantized, lsb, half_codes, fg_s, xs_alpha, ps_de, ps_mach)
+
+
+@inline_kernel
+def _fg_segments_columns(m, A, howe, quantized, lsb, half_codes, fg_s, xs_alpha, ps_de, ps_mach):
     y, dy, dy_prev, w, f, f_pending, inp, ap, sv, dos, c, out, dy_now, ada, att, law = _views(A)
     g = _block(A, O_FGS, N_FGS)
-    for s in range(n):
+    for s in range(m):
         alpha = att[0, s]
         de = y[Y.Y_DE, s]
         if howe:
@@ -233,10 +262,18 @@ def _fg_lookup_pass(n, A, fg1_y, fg2_y):
 def _fg_out_pass(n, A, pipeline, quantized, lsb, half_codes):
     """SIMD pass: the new coefficients out, one sample late when pipelined, through the D-A
     converters (fg_sample's order)."""
+    if n > WIDE:
+        _fg_out_columns(LANES, A, pipeline, quantized, lsb, half_codes)
+    else:
+        _fg_out_columns(_lanes(n), A, pipeline, quantized, lsb, half_codes)
+
+
+@inline_kernel
+def _fg_out_columns(m, A, pipeline, quantized, lsb, half_codes):
     y, dy, dy_prev, w, f, f_pending, inp, ap, sv, dos, c, out, dy_now, ada, att, law = _views(A)
     g = _block(A, O_FGS, N_FGS)
     for i in range(Y.N_FG):
-        for s in range(n):
+        for s in range(m):
             new = g[G_NEW + i, s]
             if pipeline:
                 f[i, s] = f_pending[i, s]
@@ -252,8 +289,16 @@ def _laws_pass(n, A):
     """SIMD pass: each run's analog rates and the TRFCS's commands (machine_kernel.step_laws).
     Its loads are all rows of A, a fixed distance from its stores: no run-time overlap check
     (the table reads have passes of their own)."""
+    if n > WIDE:
+        _laws_columns(LANES, A)
+    else:
+        _laws_columns(_lanes(n), A)
+
+
+@inline_kernel
+def _laws_columns(m, A):
     y, dy, dy_prev, w, f, f_pending, inp, ap, sv, dos, c, out, dy_now, ada, att, law = _views(A)
-    for s in range(n):
+    for s in range(m):
         a = (att[0, s], att[1, s], att[2, s], att[3, s], att[4, s], att[5, s], att[6, s], att[7, s], att[8, s],
              att[9, s], att[10, s], att[11, s], att[12, s], att[13, s], att[14, s], att[15, s])
         torque = (law[L_MX, s], law[L_MY, s], law[L_MZ, s], law[L_FLOW, s])
@@ -266,16 +311,32 @@ def _trim_pass(n, A, trim_alpha_deg, trim_de_deg):
     """SIMD pass: the elevator's trim for each run's alpha_cmd. The table is an array of its own:
     loads at fixed addresses of A, against the pass's stores at rows of A, are dependences LLVM
     cannot measure; from another array, a run-time overlap check of each."""
+    if n > WIDE:
+        _trim_columns(LANES, A, trim_alpha_deg, trim_de_deg)
+    else:
+        _trim_columns(_lanes(n), A, trim_alpha_deg, trim_de_deg)
+
+
+@inline_kernel
+def _trim_columns(m, A, trim_alpha_deg, trim_de_deg):
     y, dy, dy_prev, w, f, f_pending, inp, ap, sv, dos, c, out, dy_now, ada, att, law = _views(A)
-    for s in range(n):
+    for s in range(m):
         law[L_DE_CMD, s] = elevator_trim(law[L_ALPHA_CMD, s], trim_alpha_deg, trim_de_deg)
 
 
 @exact_pass_kernel
 def _controls_pass(n, A):
     """SIMD pass: each run's control surfaces (machine_kernel.step_controls)."""
+    if n > WIDE:
+        _controls_columns(LANES, A)
+    else:
+        _controls_columns(_lanes(n), A)
+
+
+@inline_kernel
+def _controls_columns(m, A):
     y, dy, dy_prev, w, f, f_pending, inp, ap, sv, dos, c, out, dy_now, ada, att, law = _views(A)
-    for s in range(n):
+    for s in range(m):
         step_controls(s, att[2, s], law[L_ALPHA_CMD, s], law[L_MU_WANTED, s], law[L_DE_CMD, s], y, dy, w, f, inp, ap,
                       out, dos)
 
@@ -284,11 +345,19 @@ def _controls_pass(n, A):
 def _update_pass(n, A, first, h):
     """SIMD passes: the Adams-Bashforth step of every state of every run, then the quaternion's
     norm and the propellant's floor."""
+    if n > WIDE:
+        _update_columns(LANES, A, first, h)
+    else:
+        _update_columns(_lanes(n), A, first, h)
+
+
+@inline_kernel
+def _update_columns(m, A, first, h):
     y, dy, dy_prev, w, f, f_pending, inp, ap, sv, dos, c, out, dy_now, ada, att, law = _views(A)
     for i in range(Y.N_Y):
-        for s in range(n):
+        for s in range(m):
             ab2_update(i, s, first, h, y, dy, dy_prev)
-    for s in range(n):
+    for s in range(m):
         step_end(s, y)
 
 
@@ -613,6 +682,7 @@ def _fly_group(runs, telemetry_every, telemetry_runs, end_tick):
             flat[row0:row0 + v.shape[0], j] = v
     for j, m in enumerate(ms):
         flat[O_C:O_C + 9, j] = m.c.reshape(9)
+    flat[:, n:] = flat[:, :1]  # the columns no run flies: copies of the first run's
     st0 = m0.setup
     X = np.ascontiguousarray(np.stack([m.setup.state for m in ms]))
     U = np.ascontiguousarray(np.stack([m.setup.inputs for m in ms]))

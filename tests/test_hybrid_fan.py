@@ -335,3 +335,24 @@ def test_segment_select_and_quantize_lsb_give_segment_and_quantize():
         for value in np.concatenate([rng.uniform(-10.0, 10.0, 200), [math.nan, 8.0, -8.0, 7.999, -8.001]]):
             a, b = quantize(value, 8.0, bits), quantize_lsb(value, 8.0 / half_codes, half_codes)
             assert a == b or (math.isnan(a) and math.isnan(b)), (bits, value, a, b)
+
+
+def test_a_wide_fan_flies_every_column_and_gives_each_run_its_row_alone():
+    """A fan of more than hybrid_fan.WIDE runs, whose SIMD passes compute all LANES columns (the
+    unused ones copies of a run), gives each run the row it gets alone (a narrow fan, which
+    computes its runs only) and run_batch's; a non-finite run ends alone there too, and the
+    last run takes its column."""
+    from sim_core import hybrid_fan as H
+
+    n = H.WIDE + 8
+    docs = [_doc(**{"run.tf_s": 30.0, "dispersion.density_scale": 1.0 + 0.004 * k,
+                    "dispersion.cl_scale": 1.0 - 0.002 * k}) for k in range(n)]
+    scenarios = [_scenario(i, d) for i, d in enumerate(docs)]
+    runs = [prepare_run(sc) for sc in scenarios]
+    runs[5].machine.y[Y.Y_Q] = math.nan
+    wide = fly_hybrid_fan(runs)
+    assert wide[5].end_reason == EndReason.NONFINITE
+    for j in (0, 17, n - 1):
+        alone = fly_hybrid_fan([scenarios[j]])[0]
+        assert np.array_equal(wide[j].row, alone.row) and wide[j].peaks == alone.peaks, j
+    _assert_same_as_batch(scenarios[n - 1], wide[n - 1])
