@@ -114,8 +114,8 @@ def pass_profile(scenarios, reps=400):
                             fg1_x, fg1_y, fg2_x, fg2_p, fg2_y, jet_table)
             elif which == 2:
                 half_codes = 2.0 ** (bits - 1) if bits > 0 else 1.0
-                H._fg_segments_pass(n, A, howe, bits > 0, K.FS_ANGLE / half_codes, half_codes, fg_s, fg1_x[0],
-                                    fg2_p[0], fg2_p[1])
+                H._fg_segments_pass(n, A, howe, bits > 0, K.FS_ANGLE / half_codes, half_codes, fg_s, H.points_of(fg1_x[0]),
+                                    H.curves_of(fg2_p[0]), H.curves_of(fg2_p[1]))
                 H._fg_lookup_pass(n, A, fg1_y, fg2_y)
                 H._fg_out_pass(n, A, pipeline, bits > 0, K.FS_COEFF / half_codes, half_codes)
                 H._dos_pass(n, A, False, False, 17.0 * analog_ticks, pwm_period, min_pulse, howe, bits, pipeline, fg_s,

@@ -48,7 +48,7 @@ from numba.np.arrayobj import make_array, populate_array
 from sim_core import variables as C
 from sim_core.analog import params as A_
 from sim_core.analog import state as Y
-from sim_core.analog.dynamics import analog_attitude, elevator_trim
+from sim_core.analog.dynamics import analog_attitude
 from sim_core.analog.trfcs import N_SV
 from sim_core.dos.modes import END_NONFINITE, END_RUNNING, END_TF, MODE_END, MODE_HOLD, MODE_OP
 from sim_core.dos.timing import TICKS_PER_S
@@ -57,7 +57,8 @@ from sim_core.jit import exact_kernel, exact_pass_kernel, inline_kernel, kernel
 from sim_core.units import DEG_PER_RAD
 from sim_core.vecmath import fma
 from sim_core.vehicle import FG1_CL_BETA, FG1_CL_DA, FG1_CN_BETA, FG1_CN_DA, FG2_CD, FG2_CL, FG2_CM, FG2_CY_BETA
-from sim_core.dos.function_generator import segment_select
+from sim_core.dos.function_generator import (CURVES_PER_TWO_VARIABLE_FUNCTION, POINTS_PER_CURVE, curves_of,
+                                             fg1_points, points_of, segment_curves, segment_points)
 from sim_core.dos.transfers import quantize_lsb
 from sim_core.machine_kernel import (D_JETS, D_LAST_ALPHA_DOT, D_NEXT_FRAME_TICK, D_NEXT_TELEMETRY_TICK, FS_ANGLE,
                                      FS_COEFF, MC_TELEMETRY_TICKS, N_D,
@@ -194,6 +195,9 @@ def shared_breakpoints(fg1_x, fg2_x, fg2_p):
     CY_beta their Mach curves (the vehicles' tables do): its sample is then the fan's SIMD passes
     (_fg_segments_pass, _fg_lookup_pass, _fg_out_pass), each segment searched once a run; else
     fg_sample per run, in the scalar pass. The same bits either way."""
+    if fg1_x.shape != (4, POINTS_PER_CURVE) or fg2_x.shape != (4, POINTS_PER_CURVE) or fg2_p.shape != (
+            4, CURVES_PER_TWO_VARIABLE_FUNCTION):
+        return False
     return bool(np.all(fg1_x == fg1_x[0]) and np.all(fg2_x == fg1_x[0])
                 and np.all(fg2_p[FG2_CL:] == fg2_p[FG2_CL]))
 
@@ -202,7 +206,8 @@ def shared_breakpoints(fg1_x, fg2_x, fg2_p):
 def _fg_segments_pass(n, A, howe, quantized, lsb, half_codes, fg_s, xs_alpha, ps_de, ps_mach):
     """SIMD pass, fg_sample's inputs: alpha (Howe's compensation: the fused multiply-add that
     fg_sample's flags make of it) and delta_E through the A-D converters, and their segments and
-    Mach's along the curves (segment_select: segment's bits)."""
+    Mach's along the curves (segment_points, segment_curves: segment's bits; the curves' points
+    as tuples, points_of and curves_of)."""
     if n > WIDE:
         _fg_segments_columns(LANES, A, howe, quantized, lsb, half_codes, fg_s, xs_alpha, ps_de, ps_mach)
     else:
@@ -221,9 +226,9 @@ def _fg_segments_columns(m, A, howe, quantized, lsb, half_codes, fg_s, xs_alpha,
         if quantized:
             alpha = quantize_lsb(alpha, lsb, half_codes)
             de = quantize_lsb(de, lsb, half_codes)
-        g[G_IA, s], g[G_FA, s] = segment_select(alpha * DEG_PER_RAD, xs_alpha)
-        g[G_ID, s], g[G_FD, s] = segment_select(de * DEG_PER_RAD, ps_de)
-        g[G_IM, s], g[G_FM, s] = segment_select(w[Y.W_MACH, s], ps_mach)
+        g[G_IA, s], g[G_FA, s] = segment_points(alpha * DEG_PER_RAD, xs_alpha)
+        g[G_ID, s], g[G_FD, s] = segment_curves(de * DEG_PER_RAD, ps_de)
+        g[G_IM, s], g[G_FM, s] = segment_curves(w[Y.W_MACH, s], ps_mach)
 
 
 @inline_kernel
@@ -320,8 +325,10 @@ def _trim_pass(n, A, trim_alpha_deg, trim_de_deg):
 @inline_kernel
 def _trim_columns(m, A, trim_alpha_deg, trim_de_deg):
     y, dy, dy_prev, w, f, f_pending, inp, ap, sv, dos, c, out, dy_now, ada, att, law = _views(A)
+    ta, td = points_of(trim_alpha_deg), points_of(trim_de_deg)
     for s in range(m):
-        law[L_DE_CMD, s] = elevator_trim(law[L_ALPHA_CMD, s], trim_alpha_deg, trim_de_deg)
+        # dynamics.elevator_trim with the table's points as tuples (fg1_points: fg1_fixed's bits)
+        law[L_DE_CMD, s] = math.radians(fg1_points(math.degrees(law[L_ALPHA_CMD, s]), ta, td))
 
 
 @exact_pass_kernel
@@ -372,7 +379,8 @@ def _step(n, A, fg_due, pwm_due, first, h, phase, pwm_period, min_pulse, howe, b
     if fg_due and fg_shared:
         half_codes = 2.0 ** (bits - 1) if bits > 0 else 1.0
         lsb_angle = FS_ANGLE / half_codes
-        _fg_segments_pass(n, A, howe, bits > 0, lsb_angle, half_codes, fg_s, fg1_x[0], fg2_p[FG2_CM], fg2_p[FG2_CL])
+        _fg_segments_pass(n, A, howe, bits > 0, lsb_angle, half_codes, fg_s, points_of(fg1_x[0]),
+                          curves_of(fg2_p[FG2_CM]), curves_of(fg2_p[FG2_CL]))
         _fg_lookup_pass(n, A, fg1_y, fg2_y)
         _fg_out_pass(n, A, pipeline, bits > 0, FS_COEFF / half_codes, half_codes)
     _dos_pass(n, A, fg_due and not fg_shared, pwm_due, phase, pwm_period, min_pulse, howe, bits, pipeline, fg_s,
@@ -673,6 +681,9 @@ def _fly_group(runs, telemetry_every, telemetry_runs, end_tick):
     A = np.zeros(N_FLAT)
     if m0.ap.shape[0] != A_.N_AP:
         raise ValueError("hybrid fan: the machine's parameter vector is not of the fan's layout")
+    if m0.trim_alpha_deg.shape != (POINTS_PER_CURVE,) or m0.trim_de_deg.shape != (POINTS_PER_CURVE,):
+        raise ValueError(f"hybrid fan: the trim table has {POINTS_PER_CURVE} points (one per alpha breakpoint of "
+                         f"Cm): fly this machine in run_batch")
     flat = A[:N_ROWS * LANES].reshape((N_ROWS, LANES))
     for name, attr in (("y", "y"), ("dy", "dy"), ("dy_prev", "dy_prev"), ("w", "w"), ("f", "f"),
                        ("f_pending", "f_pending"), ("inp", "inp"), ("ap", "ap"), ("dos", "dos"), ("out", "out")):

@@ -179,7 +179,7 @@ def _pass_args(name):
     trim_alpha, trim_de = np.sort(rng.random(16)), rng.random(16)
     xs, ps = np.sort(rng.random(16)), np.sort(rng.random(7))
     return {"_attitude_pass": (64, A), "_laws_pass": (64, A),
-            "_fg_segments_pass": (64, A, True, True, 2.0**-13, 8192.0, 0.004, xs, ps, ps),
+            "_fg_segments_pass": (64, A, True, True, 2.0**-13, 8192.0, 0.004, tuple(xs), tuple(ps), tuple(ps)),
             "_fg_out_pass": (64, A, True, True, 2.0**-10, 8192.0),
             "_trim_pass": (64, A, trim_alpha, trim_de), "_controls_pass": (64, A),
             "_update_pass": (64, A, False, 0.001)}[name]
@@ -309,8 +309,8 @@ def test_the_function_generator_passes_give_fg_samples_bits():
         want, got = A.copy(), A.copy()
         one_by_one(n, want, howe, bits, pipeline, fg_s, veh.fg1_x, veh.fg1_y, veh.fg2_x, veh.fg2_p, veh.fg2_y)
         half_codes = 2.0 ** (bits - 1) if bits > 0 else 1.0
-        H._fg_segments_pass(n, got, howe, bits > 0, K.FS_ANGLE / half_codes, half_codes, fg_s, veh.fg1_x[0],
-                            veh.fg2_p[0], veh.fg2_p[1])
+        H._fg_segments_pass(n, got, howe, bits > 0, K.FS_ANGLE / half_codes, half_codes, fg_s,
+                            tuple(veh.fg1_x[0]), tuple(veh.fg2_p[0]), tuple(veh.fg2_p[1]))
         H._fg_lookup_pass(n, got, veh.fg1_y, veh.fg2_y)
         H._fg_out_pass(n, got, pipeline, bits > 0, K.FS_COEFF / half_codes, half_codes)
         for row0 in (H.O_F, H.O_FP):
@@ -319,17 +319,32 @@ def test_the_function_generator_passes_give_fg_samples_bits():
 
 
 def test_segment_select_and_quantize_lsb_give_segment_and_quantize():
-    from sim_core.dos.function_generator import segment, segment_select
+    """The fan's select forms of the function generator's search, and its converter with the lsb
+    given, against the one-run machine's (fg1_points as the trim pass runs it: without fastmath)."""
+    from sim_core.dos.function_generator import (fg1_fixed, fg1_points, segment, segment_curves, segment_points,
+                                                 segment_select)
     from sim_core.dos.transfers import quantize, quantize_lsb
+    from sim_core.jit import exact_kernel
+
+    @exact_kernel
+    def exact_fg1(x, xs, ys, p, q):
+        return fg1_fixed(x, xs, ys), fg1_points(x, p, q)
 
     rng = np.random.default_rng(7)
     for n in (2, 3, 7, 16):
         xs = np.cumsum(rng.random(n) + 0.1) - 3.0
+        ys = rng.standard_normal(n)
         mid = 0.5 * (xs[1:] + xs[:-1])
         for x in np.concatenate([xs, mid, xs + 1e-12, [xs[0] - 1.0, xs[-1] + 1.0, math.nan], rng.uniform(-4, 8, 50)]):
             i, f = segment(x, xs)
-            k, g = segment_select(x, xs)
-            assert k == float(i) and (f == g or (math.isnan(f) and math.isnan(g))), (n, x, (i, f), (k, g))
+            forms = [segment_select(x, xs)]
+            if n in (7, 16):
+                forms.append((segment_curves if n == 7 else segment_points)(x, tuple(xs)))
+            for k, g in forms:
+                assert k == float(i) and (f == g or (math.isnan(f) and math.isnan(g))), (n, x, (i, f), (k, g))
+            if n == 16:
+                a, b = exact_fg1(x, xs, ys, tuple(xs), tuple(ys))
+                assert a == b or (math.isnan(a) and math.isnan(b)), (x, a, b)
     for bits in (2, 10, 14):
         half_codes = 2.0 ** (bits - 1)
         for value in np.concatenate([rng.uniform(-10.0, 10.0, 200), [math.nan, 8.0, -8.0, 7.999, -8.001]]):

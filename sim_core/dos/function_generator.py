@@ -87,6 +87,91 @@ def segment_fixed(x, xs):
 
 
 @inline_kernel
+def points_of(a):
+    """A curve's POINTS_PER_CURVE values as a tuple (a has that many)."""
+    return (a[0], a[1], a[2], a[3], a[4], a[5], a[6], a[7], a[8], a[9], a[10], a[11], a[12], a[13], a[14], a[15])
+
+
+@inline_kernel
+def curves_of(a):
+    """A two-variable function's CURVES_PER_TWO_VARIABLE_FUNCTION values of its second variable
+    as a tuple (a has that many)."""
+    return (a[0], a[1], a[2], a[3], a[4], a[5], a[6])
+
+
+@inline_kernel
+def _step_up(x, k, pk, pk1, qk, qk1, i, x0, x1, y0, y1):
+    up = x >= pk
+    return (k if up else i), (pk if up else x0), (pk1 if up else x1), (qk if up else y0), (qk1 if up else y1)
+
+
+@inline_kernel
+def _segment_end(x, first, last, x0, x1):
+    f = (x - x0) / (x1 - x0)
+    f = 0.0 if x <= first else f
+    return 1.0 if x >= last else f
+
+
+# segment_select and fg1_fixed for the curves as tuples (points_of, curves_of), written out point by
+# point: every point a constant of the loop over the runs, held in a register (an array's points
+# are loads that the loop's stores might change; a tuple indexed in a loop is a switch)
+@inline_kernel
+def segment_points(x, p):
+    """segment(x, xs) to the bit for p = points_of(xs): (i as a float, f)."""
+    i, x0, x1, y0, y1 = 0.0, p[0], p[1], 0.0, 0.0
+    i, x0, x1, y0, y1 = _step_up(x, 1.0, p[1], p[2], 0.0, 0.0, i, x0, x1, y0, y1)
+    i, x0, x1, y0, y1 = _step_up(x, 2.0, p[2], p[3], 0.0, 0.0, i, x0, x1, y0, y1)
+    i, x0, x1, y0, y1 = _step_up(x, 3.0, p[3], p[4], 0.0, 0.0, i, x0, x1, y0, y1)
+    i, x0, x1, y0, y1 = _step_up(x, 4.0, p[4], p[5], 0.0, 0.0, i, x0, x1, y0, y1)
+    i, x0, x1, y0, y1 = _step_up(x, 5.0, p[5], p[6], 0.0, 0.0, i, x0, x1, y0, y1)
+    i, x0, x1, y0, y1 = _step_up(x, 6.0, p[6], p[7], 0.0, 0.0, i, x0, x1, y0, y1)
+    i, x0, x1, y0, y1 = _step_up(x, 7.0, p[7], p[8], 0.0, 0.0, i, x0, x1, y0, y1)
+    i, x0, x1, y0, y1 = _step_up(x, 8.0, p[8], p[9], 0.0, 0.0, i, x0, x1, y0, y1)
+    i, x0, x1, y0, y1 = _step_up(x, 9.0, p[9], p[10], 0.0, 0.0, i, x0, x1, y0, y1)
+    i, x0, x1, y0, y1 = _step_up(x, 10.0, p[10], p[11], 0.0, 0.0, i, x0, x1, y0, y1)
+    i, x0, x1, y0, y1 = _step_up(x, 11.0, p[11], p[12], 0.0, 0.0, i, x0, x1, y0, y1)
+    i, x0, x1, y0, y1 = _step_up(x, 12.0, p[12], p[13], 0.0, 0.0, i, x0, x1, y0, y1)
+    i, x0, x1, y0, y1 = _step_up(x, 13.0, p[13], p[14], 0.0, 0.0, i, x0, x1, y0, y1)
+    i, x0, x1, y0, y1 = _step_up(x, 14.0, p[14], p[15], 0.0, 0.0, i, x0, x1, y0, y1)
+    return i, _segment_end(x, p[0], p[15], x0, x1)
+
+
+@inline_kernel
+def segment_curves(x, p):
+    """segment(x, ps) to the bit for p = curves_of(ps): (i as a float, f)."""
+    i, x0, x1, y0, y1 = 0.0, p[0], p[1], 0.0, 0.0
+    i, x0, x1, y0, y1 = _step_up(x, 1.0, p[1], p[2], 0.0, 0.0, i, x0, x1, y0, y1)
+    i, x0, x1, y0, y1 = _step_up(x, 2.0, p[2], p[3], 0.0, 0.0, i, x0, x1, y0, y1)
+    i, x0, x1, y0, y1 = _step_up(x, 3.0, p[3], p[4], 0.0, 0.0, i, x0, x1, y0, y1)
+    i, x0, x1, y0, y1 = _step_up(x, 4.0, p[4], p[5], 0.0, 0.0, i, x0, x1, y0, y1)
+    i, x0, x1, y0, y1 = _step_up(x, 5.0, p[5], p[6], 0.0, 0.0, i, x0, x1, y0, y1)
+    return i, _segment_end(x, p[0], p[6], x0, x1)
+
+
+@inline_kernel
+def fg1_points(x, p, q):
+    """fg1(x, xs, ys) to the bit (fg1_fixed's arithmetic) for p, q = points_of(xs), points_of(ys)."""
+    i, x0, x1, y0, y1 = 0.0, p[0], p[1], q[0], q[1]
+    i, x0, x1, y0, y1 = _step_up(x, 1.0, p[1], p[2], q[1], q[2], i, x0, x1, y0, y1)
+    i, x0, x1, y0, y1 = _step_up(x, 2.0, p[2], p[3], q[2], q[3], i, x0, x1, y0, y1)
+    i, x0, x1, y0, y1 = _step_up(x, 3.0, p[3], p[4], q[3], q[4], i, x0, x1, y0, y1)
+    i, x0, x1, y0, y1 = _step_up(x, 4.0, p[4], p[5], q[4], q[5], i, x0, x1, y0, y1)
+    i, x0, x1, y0, y1 = _step_up(x, 5.0, p[5], p[6], q[5], q[6], i, x0, x1, y0, y1)
+    i, x0, x1, y0, y1 = _step_up(x, 6.0, p[6], p[7], q[6], q[7], i, x0, x1, y0, y1)
+    i, x0, x1, y0, y1 = _step_up(x, 7.0, p[7], p[8], q[7], q[8], i, x0, x1, y0, y1)
+    i, x0, x1, y0, y1 = _step_up(x, 8.0, p[8], p[9], q[8], q[9], i, x0, x1, y0, y1)
+    i, x0, x1, y0, y1 = _step_up(x, 9.0, p[9], p[10], q[9], q[10], i, x0, x1, y0, y1)
+    i, x0, x1, y0, y1 = _step_up(x, 10.0, p[10], p[11], q[10], q[11], i, x0, x1, y0, y1)
+    i, x0, x1, y0, y1 = _step_up(x, 11.0, p[11], p[12], q[11], q[12], i, x0, x1, y0, y1)
+    i, x0, x1, y0, y1 = _step_up(x, 12.0, p[12], p[13], q[12], q[13], i, x0, x1, y0, y1)
+    i, x0, x1, y0, y1 = _step_up(x, 13.0, p[13], p[14], q[13], q[14], i, x0, x1, y0, y1)
+    i, x0, x1, y0, y1 = _step_up(x, 14.0, p[14], p[15], q[14], q[15], i, x0, x1, y0, y1)
+    f = _segment_end(x, p[0], p[15], x0, x1)
+    y = y0 + f * (y1 - y0)
+    return y1 if f == 1.0 else y
+
+
+@inline_kernel
 def fg1_fixed(x, xs, ys):
     """fg1 through segment_fixed's index: the same value to the bit, for a curve of up to 16
     points. The segment's ends are picked from the points by selects, not loaded at the computed
