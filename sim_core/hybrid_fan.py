@@ -26,8 +26,7 @@ run in the scalar pass for a vehicle whose curves do not share their breakpoints
 pass (the jets' duty cycles when due, the jets on at this step and their torque: bit logic), the
 analog rates and the TRFCS laws, the trim table, the control surfaces, the Adams-Bashforth
 update; all but the scalar ones are SIMD loops (tests/test_hybrid_fan.py checks the
-instructions). The step is
-compiled without fastmath's licences in both places (sim_core.jit.exact_kernel), so a run's
+instructions). The step is compiled without fastmath's licences in both places (sim_core.jit.exact_kernel), so a run's
 arithmetic is IEEE's operation for operation, the same bits in a SIMD lane as in the one-run
 machine's scalar loop. Per digital frame a scalar pass per run (frame_words, telemetry,
 frame_transfers).
@@ -50,21 +49,21 @@ from sim_core.analog import params as A_
 from sim_core.analog import state as Y
 from sim_core.analog.dynamics import analog_attitude
 from sim_core.analog.trfcs import N_SV
-from sim_core.dos.modes import END_NONFINITE, END_RUNNING, END_TF, MODE_END, MODE_HOLD, MODE_OP
-from sim_core.dos.timing import TICKS_PER_S
-from sim_core.geometry import great_circle_basis
-from sim_core.jit import exact_kernel, exact_pass_kernel, inline_kernel, kernel
-from sim_core.units import DEG_PER_RAD
-from sim_core.vecmath import fma
-from sim_core.vehicle import FG1_CL_BETA, FG1_CL_DA, FG1_CN_BETA, FG1_CN_DA, FG2_CD, FG2_CL, FG2_CM, FG2_CY_BETA
 from sim_core.dos.function_generator import (CURVES_PER_TWO_VARIABLE_FUNCTION, POINTS_PER_CURVE, curves_of,
                                              fg1_points, points_of, segment_curves, segment_points)
+from sim_core.dos.modes import END_NONFINITE, END_RUNNING, END_TF, MODE_END, MODE_HOLD, MODE_OP
+from sim_core.dos.timing import TICKS_PER_S
 from sim_core.dos.transfers import quantize_lsb
+from sim_core.geometry import great_circle_basis
+from sim_core.jit import exact_kernel, exact_pass_kernel, inline_kernel, kernel
 from sim_core.machine_kernel import (D_JETS, D_LAST_ALPHA_DOT, D_NEXT_FRAME_TICK, D_NEXT_TELEMETRY_TICK, FS_ANGLE,
                                      FS_COEFF, MC_TELEMETRY_TICKS, N_D,
                                      N_JET_MASKS, ab2_update, end_of_run, fg_sample, frame_transfers, frame_words,
                                      jet_duties, jet_torque_of, jet_torque_table, machine_constants, step_controls,
                                      step_end, step_jets, step_laws, telemetry_row)
+from sim_core.units import DEG_PER_RAD
+from sim_core.vecmath import fma
+from sim_core.vehicle import FG1_CL_BETA, FG1_CL_DA, FG1_CN_BETA, FG1_CN_DA, FG2_CD, FG2_CL, FG2_CM, FG2_CY_BETA
 
 # The analog section's per-run arrays are row blocks of one flat array of LANES columns, each
 # viewed as [quantity, LANES] inside a pass with the width a compile-time constant: rows a fixed
@@ -175,9 +174,9 @@ def _attitude_pass(n, A):
 @exact_pass_kernel
 def _dos_pass(n, A, fg_due, pwm_due, phase, pwm_period, min_pulse, howe, bits, pipeline, fg_s,
               fg1_x, fg1_y, fg2_x, fg2_p, fg2_y, jet_table):
-    """Scalar pass (libm, the jets' bit logic): the function generator's sample when due and
-    not passes of its own (_step), the jets' duty cycles at the start of a PWM period, the jets on at this step and
-    their torque (looked up by mask in jet_table: a SIMD pass summing the six jets cost more than
+    """Scalar pass (libm, the jets' bit logic): the function generator's sample when due and not
+    passes of its own (_step), the jets' duty cycles at the start of a PWM period, the jets on at
+    this step and their torque (looked up by mask in jet_table: a SIMD pass summing the six jets cost more than
     the rest of the step's laws)."""
     y, dy, dy_prev, w, f, f_pending, inp, ap, sv, dos, c, out, dy_now, ada, att, law = _views(A)
     for s in range(n):

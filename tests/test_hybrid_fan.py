@@ -371,3 +371,14 @@ def test_a_wide_fan_flies_every_column_and_gives_each_run_its_row_alone():
         alone = fly_hybrid_fan([scenarios[j]])[0]
         assert np.array_equal(wide[j].row, alone.row) and wide[j].peaks == alone.peaks, j
     _assert_same_as_batch(scenarios[n - 1], wide[n - 1])
+
+
+def test_curves_without_shared_breakpoints_sample_through_fg_sample_per_run(monkeypatch):
+    """A vehicle whose curves do not share their breakpoints has its function generator sampled
+    by fg_sample per run in the scalar pass: the same rows (forced here on the shipped vehicle)."""
+    from sim_core import hybrid_fan as H
+
+    monkeypatch.setattr(H, "shared_breakpoints", lambda *tables: False)
+    scenarios = [_scenario(i, _doc(**{"run.tf_s": 30.0, "dispersion.cl_scale": 1.0 + 0.01 * i})) for i in range(2)]
+    for sc, end in zip(scenarios, fly_hybrid_fan(scenarios)):
+        _assert_same_as_batch(sc, end)

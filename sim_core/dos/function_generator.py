@@ -8,7 +8,7 @@ generator holds the end value, as a table-lookup unit with a bounded address doe
 
 import numpy as np
 
-from sim_core.jit import inline_kernel, kernel
+from sim_core.jit import exact_kernel, inline_kernel, kernel
 
 POINTS_PER_CURVE = 16
 CURVES_PER_TWO_VARIABLE_FUNCTION = 7
@@ -99,8 +99,11 @@ def curves_of(a):
     return (a[0], a[1], a[2], a[3], a[4], a[5], a[6])
 
 
-@inline_kernel
+@exact_kernel
 def _step_up(x, k, pk, pk1, qk, qk1, i, x0, x1, y0, y1):
+    # compares and selects only; an exact kernel, not an inline one: numba inlining it at each of
+    # the fan's 48 call sites cost a minute of compile (LLVM inlines the call, and still
+    # vectorizes the loop)
     up = x >= pk
     return (k if up else i), (pk if up else x0), (pk1 if up else x1), (qk if up else y0), (qk1 if up else y1)
 
