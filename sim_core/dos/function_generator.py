@@ -102,8 +102,8 @@ def curves_of(a):
 @exact_kernel
 def _step_up(x, k, pk, pk1, qk, qk1, i, x0, x1, y0, y1):
     # compares and selects only; an exact kernel, not an inline one: numba inlining it at each of
-    # its 76 call sites in the hybrid fan's passes cost about a minute and a half of compile
-    # (LLVM inlines the call, and still vectorizes the loop)
+    # its 76 call sites in the hybrid fan's passes, the segments and trim passes compiled in 72 and
+    # 27 s instead of 3.0 and 1.6 s (LLVM inlines the call, and still vectorizes the loop)
     up = x >= pk
     return (k if up else i), (pk if up else x0), (pk1 if up else x1), (qk if up else y0), (qk1 if up else y1)
 
