@@ -4,9 +4,9 @@
 the same state (which skips from each of these), a smooth glide, peaks nearly independent of
 the state and inside the bounds, and the target reached where the footprint holds it.
 
-What the design does not yet meet across the whole box (faster, steeper states still climb
-1,100-2,200 ft with the skip bank; docs/trfcs_design.md "The skip bank with the predicted range
-bank") is not asserted here."""
+The corridor's fast half: tests/analog/test_corridor_fast_half.py. What the design does not yet
+meet across the whole box (the 5 % Ts claim at the fast and the low-L/D states, the nz spread, the
+shallow fast corner: docs/trfcs_design.md, "The first pull-out, optimized") is not asserted."""
 
 import copy
 
