@@ -28,29 +28,34 @@ VARIANTS = {
     "short-period gain 0.2 (before the Monte Carlo)": {"k_alpha_tdot_deg_per_R_s": "0.2"},
     "short-period gain 0.4": {"k_alpha_tdot_deg_per_R_s": "0.4"},
     "no skip path (k_ph = 0)": {"k_alpha_tdot_slow_deg_per_R_s": "0.0"},
-    "no skip-path lead (issue 11)": {"skip_lead_s": "[0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]"},
-    "skip-path lead 4 s": {"skip_lead_s": "[0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 4.0, 4.0]"},
+    "no skip-path lead (issue 11)": {"skip_lead_s": "[0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]"},
+    "skip-path lead 4 s": {"skip_lead_s": "[0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 4.0, 4.0, 4.0, 4.0]"},
+    "the ninth session's pull-out (skip-path lead 8 s, floor 15 deg, skip bank 30 deg per R/s + climb term 1.0 from 15 ft/s, bank limit 60 deg)": {
+        "skip_lead_s": "[0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 8.0, 8.0, 8.0, 8.0]",
+        "alpha_min": "[10.0, 10.0, 14.0, 15.0, 15.0, 15.0, 15.0, 15.0, 15.0, 15.0, 15.0, 15.0]",
+        "k_alpha_hdot_deg_per_fps": "0.0", "k_mu_skip_deg_per_R_s": "30.0", "k_mu_skip_hdot_deg_per_fps": "1.0",
+        "skip_bank_sink_fps": "15.0", "mu_max_deg": "60.0"},
     "no skip bank (before the ninth session)": {"k_mu_skip_deg_per_R_s": "0.0", "k_mu_skip_hdot_deg_per_fps": "0.0",
                                                 "skip_bank_sink_fps": "0.0", "skip_bank_side_nm": "0.0"},
     "skip bank at 100 deg per R/s": {"k_mu_skip_deg_per_R_s": "100.0"},
     "pull-out hdot term on (0.3 deg per ft/s)": {"k_alpha_hdot_deg_per_fps": "0.3"},
     "skip bank and hdot term on, floor 12 deg near circular speed, k_dr 0.012 (trfcs_skip_bank.toml)": {
         "k_mu_skip_deg_per_R_s": "100.0", "k_alpha_hdot_deg_per_fps": "0.3", "k_dr_R_s_per_nm": "0.012",
-        "alpha_min": "[10.0, 10.0, 14.0, 15.0, 15.0, 15.0, 15.0, 14.0, 12.0, 12.0]"},
+        "alpha_min": "[10.0, 10.0, 14.0, 15.0, 15.0, 15.0, 15.0, 14.0, 12.0, 12.0, 12.0, 12.0]"},
     "fourth pass: skip bank 100 deg per R/s + climb term 0.5 deg per ft/s from a 30 ft/s sink, side from the cross range beyond 15 nm, hdot term, floor 12 deg (trfcs_skip_bank.toml)": {
         "k_mu_skip_deg_per_R_s": "100.0", "k_alpha_hdot_deg_per_fps": "0.3", "k_mu_skip_hdot_deg_per_fps": "0.5",
         "skip_bank_sink_fps": "30.0", "skip_bank_side_nm": "15.0",
-        "alpha_min": "[10.0, 10.0, 14.0, 15.0, 15.0, 15.0, 15.0, 14.0, 12.0, 12.0]"},
+        "alpha_min": "[10.0, 10.0, 14.0, 15.0, 15.0, 15.0, 15.0, 14.0, 12.0, 12.0, 12.0, 12.0]"},
     "fourth pass without the climb term": {
         "k_mu_skip_deg_per_R_s": "100.0", "k_alpha_hdot_deg_per_fps": "0.3", "skip_bank_side_nm": "15.0",
-        "alpha_min": "[10.0, 10.0, 14.0, 15.0, 15.0, 15.0, 15.0, 14.0, 12.0, 12.0]"},
+        "alpha_min": "[10.0, 10.0, 14.0, 15.0, 15.0, 15.0, 15.0, 14.0, 12.0, 12.0, 12.0, 12.0]"},
     "pitch jets only below 10 psf (before issue 11)": {"pitch_qbar_max_psf": "10.0"},
     "skip path filter 3 s": {"tdot_slow_filter_tau_s": "3.0"},
-    "skip gain not cut at low V": {"slow_gain_scale": "[1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0]"},
+    "skip gain not cut at low V": {"slow_gain_scale": "[1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0]"},
     "skip damper cut as the guidance is (slow_gain_scale = guidance_alpha_scale, before the ninth session)": {
-        "slow_gain_scale": "[0.1, 0.1, 0.2, 0.3, 0.5, 0.7, 1.0, 1.0, 1.0, 1.0]"},
-    "alpha floor 28 deg": {"alpha_min": "[10.0, 10.0, 14.0, 18.0, 22.0, 25.0, 28.0, 28.0, 28.0, 28.0]"},
-    "alpha ceiling 65 deg": {"alpha_max": "[30.0, 30.0, 35.0, 42.0, 48.0, 52.0, 60.0, 65.0, 65.0, 65.0]"},
+        "slow_gain_scale": "[0.1, 0.1, 0.2, 0.3, 0.5, 0.7, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0]"},
+    "alpha floor 28 deg": {"alpha_min": "[10.0, 10.0, 14.0, 18.0, 22.0, 25.0, 28.0, 28.0, 28.0, 28.0, 28.0, 28.0]"},
+    "alpha ceiling 65 deg": {"alpha_max": "[30.0, 30.0, 35.0, 42.0, 48.0, 52.0, 60.0, 65.0, 65.0, 65.0, 65.0, 65.0]"},
     "no qbar limiter": {"k_qbar_deg_per_psf": "0.0"},
     "no nz limiter": {"k_nz_deg_per_g": "0.0"},
     "no down-range loop": {"k_dr_R_s_per_nm": "0.0"},
@@ -61,14 +66,14 @@ VARIANTS = {
                                                                 "range_bank_predictive": "0.0"},
     "range bank without its predicted part": {"range_bank_predictive": "0.0"},
     "predicted range bank off near circular speed (its scale = range_bank_scale)": {
-        "range_bank_predicted_scale": "[1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 0.0, 0.0]"},
+        "range_bank_predicted_scale": "[1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0]"},
     "predicted range bank near circular speed, not waiting for the pull-out": {"range_bank_predict_sink_fps": "0.0"},
     "range bank limit at k g, not k^3 g (exponent 1)": {"range_bank_nz_ld_exponent": "1.0"},
     "profile reserve for every vehicle (span 0)": {"profile_reserve_ld_span": "0.0"},
     "range bank without its load-factor limit (assets/trfcs_range_bank.toml)": {"range_bank_nz_g": "0.0"},
-    "no profile reserve": {"profile_reserve_nm": "[0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]"},
+    "no profile reserve": {"profile_reserve_nm": "[0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]"},
     "cross-range gain not scheduled (before the cross-range law)": {
-        "cross_range_gain_scale": "[1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0]"},
+        "cross_range_gain_scale": "[1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0]"},
 }
 
 
