@@ -57,6 +57,12 @@ def states():
     return out
 
 
+def state_change(label):
+    """The scenario sections a "GAMMA_DEG/V_FPS[/HEADING_DEG]" label changes from `nominal`."""
+    values = [float(x) for x in label.split("/")]
+    return {"initial": dict(zip(("flight_path_deg", "velocity_fps", "heading_deg"), values))}
+
+
 def doc_for(trfcs, change):
     doc = tomllib.loads(resolve_scenario_path("nominal").read_text())
     doc["control"]["trfcs"] = trfcs
@@ -71,8 +77,7 @@ if __name__ == "__main__":
     st = states()
     for label in only or ():
         if label not in st:  # "GAMMA/V[/HEADING]": a state outside the held-out set
-            values = [float(x) for x in label.split("/")]
-            st[label] = {"initial": dict(zip(("flight_path_deg", "velocity_fps", "heading_deg"), values))}
+            st[label] = state_change(label)
     names = [n for n in st if not only or n in only]
     with ProcessPoolExecutor(2) as ex:
         res = list(ex.map(fly_metrics, [doc_for(trfcs, st[n]) for n in names]))

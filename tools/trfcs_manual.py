@@ -6,15 +6,14 @@ the repository root:
 
     python tools/trfcs_manual.py TRFCS_TOML GAMMA_DEG/V_FPS[/HEADING_DEG] ...
 """
-import copy
 import sys
-import tomllib
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from sim_core.batch import run_batch  # noqa: E402
-from sim_core.scenario import resolve_scenario_path, scenario_from_dict  # noqa: E402
+from sim_core.scenario import scenario_from_dict  # noqa: E402
 from sim_core.studies.pilot_model import fly_manual  # noqa: E402
+from tools.trfcs_heldout import doc_for, state_change  # noqa: E402
 
 PEAKS = ("Ts_R", "qbar_psf", "nz_g")
 
@@ -22,10 +21,7 @@ PEAKS = ("Ts_R", "qbar_psf", "nz_g")
 def main():
     law = str(Path(sys.argv[1]).resolve())
     for label in sys.argv[2:]:
-        doc = tomllib.loads(resolve_scenario_path("nominal").read_text())
-        doc["control"]["trfcs"] = law
-        doc["initial"].update(zip(("flight_path_deg", "velocity_fps", "heading_deg"), (float(x) for x in label.split("/"))))
-        scenario = scenario_from_dict(copy.deepcopy(doc))
+        scenario = scenario_from_dict(doc_for(law, state_change(label)))
         _, manual = fly_manual(scenario)
         auto = run_batch(scenario).summary
         cells = []

@@ -121,6 +121,22 @@ def _load_base(spec_doc, spec_dir):
     raise SweepError(f"base: must be a scenario name or an inline table (got {base!r})")
 
 
+# what a scenario without a [dispersion] key flies (sim_core/scenario.py's defaults)
+_DISPERSION_DEFAULTS = {"dispersion.density_scale": 1.0, "dispersion.cl_scale": 1.0, "dispersion.cd_scale": 1.0,
+                        "dispersion.tdot_sensor_bias_R_s": 0.0}
+
+
+def _base_value(base, dotted):
+    """The value the base scenario flies for a key: its own, or the dispersions' default (None)."""
+    value = _get(base, dotted)
+    return _DISPERSION_DEFAULTS.get(dotted) if value is None else value
+
+
+def _set_inputs(doc, inputs):
+    for dotted, value in inputs.items():
+        _set(doc, dotted, value)
+
+
 def _footprint_runs(table, base):
     if table.bank_deg is None and table.alpha_deg is None:
         raise SweepError("footprint: give bank_deg and/or alpha_deg")
@@ -154,11 +170,7 @@ def _grid_runs(table, base):
     columns = tuple(lists)
     combos = [dict(zip(columns, values)) for values in itertools.product(*lists.values())]
 
-    def apply(doc, inputs):
-        for dotted, value in inputs.items():
-            _set(doc, dotted, value)
-
-    return columns, combos, apply
+    return columns, combos, _set_inputs
 
 
 def _monte_carlo_runs(table, base):
@@ -172,11 +184,9 @@ def _monte_carlo_runs(table, base):
         if law.mean is not None:
             mean = law.mean
         else:
-            mean = _get(base, dotted)
+            mean = _base_value(base, dotted)
             if mean is None:
-                if dotted not in _DISPERSION_DEFAULTS:
-                    raise SweepError(f"{where}: the base scenario has no {dotted}; give mean")
-                mean = _DISPERSION_DEFAULTS[dotted]
+                raise SweepError(f"{where}: the base scenario has no {dotted}; give mean")
         if isinstance(mean, bool) or not isinstance(mean, (int, float)):
             raise SweepError(f"{where}.mean: must be a number (got {mean!r})")
         laws.append((dotted, kind, float(mean), float(width)))
@@ -188,15 +198,7 @@ def _monte_carlo_runs(table, base):
     columns = tuple(d for d, *_ in laws)
     combos = [{columns[j]: float(draws[i, j]) for j in range(len(columns))} for i in range(n)]
 
-    def apply(doc, inputs):
-        for dotted, value in inputs.items():
-            _set(doc, dotted, value)
-
-    return columns, combos, apply
-
-
-_DISPERSION_DEFAULTS = {"dispersion.density_scale": 1.0, "dispersion.cl_scale": 1.0, "dispersion.cd_scale": 1.0,
-                        "dispersion.tdot_sensor_bias_R_s": 0.0}
+    return columns, combos, _set_inputs
 
 
 def _states_runs(table, base):
@@ -214,19 +216,13 @@ def _states_runs(table, base):
                 inputs[dotted] = float(state[dotted])
                 continue
             # a key another state changes: this one keeps the base's value, which its row shows
-            value = _get(base, dotted)
-            if value is None:
-                value = _DISPERSION_DEFAULTS.get(dotted)
+            value = _base_value(base, dotted)
             if isinstance(value, bool) or not isinstance(value, (int, float)):
                 raise SweepError(f"states[{i}]: no \"{dotted}\" (the base scenario has none to keep); give it")
             inputs[dotted] = float(value)
         combos.append(inputs)
 
-    def apply(doc, inputs):
-        for dotted, value in inputs.items():
-            _set(doc, dotted, value)
-
-    return tuple(columns), combos, apply
+    return tuple(columns), combos, _set_inputs
 
 
 _KIND_BUILDERS = {"footprint": _footprint_runs, "grid": _grid_runs, "monte_carlo": _monte_carlo_runs,
